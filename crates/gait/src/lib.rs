@@ -1,0 +1,37 @@
+//! The paper's truncated-Fourier-series (TFS) walking models as pure functions of time.
+//!
+//! * [`model`] — the models SM, AM, CM and their parameters, in the paper's order and names.
+//! * [`space`] — search spaces (Table 1, Table 9, custom) with named bounds and unit-cube mapping.
+//! * [`tfs`] — the gait equations (eq. 1, 2, 5, 6), the start-up ramp and joint targets.
+//! * [`file`] — gait files (JSON) with optional transfer adjustments.
+//! * [`preset`] — the paper's published best parameter sets (Tables 6 and 10).
+//!
+//! # Sign conventions (the one place they are defined)
+//! Every angle this crate produces is in radians and is a rotation about an axis of the *torso* frame
+//! (X forward, Y to the robot's left, Z up), right-hand rule:
+//! * **pitch** joints (hip pitch, knee, ankle pitch, shoulder pitch) rotate about +Y. A negative hip
+//!   pitch swings the thigh forward (flexion); a positive knee bends the knee (shank backwards); a
+//!   positive shoulder pitch swings the arm backwards. So the paper's Oh ∈ [−1.5, 0] crouches forward
+//!   and Ok ≥ 0 bends the knees, as its tables imply.
+//! * **ankle pitch** keeps the sole parallel to the torso: θa = −(θh + θk) (the three pitch axes are
+//!   parallel, so the sole's pitch relative to the torso is the sum θh + θk + θa = 0).
+//! * **roll** joints (hip roll, ankle roll) rotate about +X. Roll joints are *mirrored*: for the left
+//!   leg a positive hip roll moves the foot outwards (to the left); the right leg's roll is the negated
+//!   value, so the same positive constant E makes the mirror-image motion on the right side.
+//!   The ankle roll counter-rotates the hip roll of the same leg (θar = −θhr), keeping the sole
+//!   parallel to the torso in the coronal plane.
+//! * the **right** side follows its left twin shifted by half a period: f_right(t) = f_left(t + T/2).
+//!
+//! A robot maps these onto its own joints with one sign per joint (see the `sim` crate's robot files).
+
+pub mod file;
+pub mod model;
+pub mod preset;
+pub mod space;
+pub mod tfs;
+
+pub use file::{GaitFile, GaitFileError, Transfer};
+pub use model::{Model, Param, Params};
+pub use preset::{PRESETS, preset};
+pub use space::{Bound, ParamError, SearchSpace};
+pub use tfs::{GAIT_JOINTS, Gait, GaitJoint, JointTargets, KneeVariant, NUM_GAIT_JOINTS, StartUp};

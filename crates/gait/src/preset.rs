@@ -1,0 +1,111 @@
+//! The paper's published best parameter sets as named presets: Table 6 (Robonova-I in USARSim) and
+//! Table 10 (Nao in the RoboCup 3D soccer simulator).
+
+use crate::file::GaitFile;
+use crate::model::{Model, Params};
+
+/// A named preset: name, model, search space, parameters in the model's order, and its source.
+pub struct Preset {
+    /// The preset's name, e.g. `paper:robonova-cm-pso`.
+    pub name: &'static str,
+    /// Its model.
+    pub model: Model,
+    /// The search space its optimization used (`table1` or `table9`).
+    pub space: &'static str,
+    /// Parameters in the model's order.
+    pub values: &'static [f64],
+    /// Where the numbers come from.
+    pub source: &'static str,
+}
+
+/// Every built-in preset.
+pub const PRESETS: &[Preset] = &[
+    Preset {
+        name: "paper:robonova-sm-ga",
+        model: Model::Sm,
+        space: "table1",
+        values: &[-0.69, 0.23, 0.43, 0.98, 0.4, 0.38, 0.1],
+        source: "Table 6, SM+GA",
+    },
+    Preset {
+        name: "paper:robonova-am-ga",
+        model: Model::Am,
+        space: "table1",
+        values: &[-1.2, 0.33, 0.37, 1.6, 0.51, 0.25, 0.4, 0.58, 0.14],
+        source: "Table 6, AM+GA",
+    },
+    Preset {
+        name: "paper:robonova-cm-ga",
+        model: Model::Cm,
+        space: "table1",
+        values: &[-0.96, 0.37, 0.68, 0.99, 0.76, 0.22, 0.44, 0.58, 0.55, 0.04],
+        source: "Table 6, CM+GA",
+    },
+    Preset {
+        name: "paper:robonova-sm-pso",
+        model: Model::Sm,
+        space: "table1",
+        values: &[-0.64, 0.27, 0.35, 0.85, 0.3, 0.39, 0.44],
+        source: "Table 6, SM+PSO",
+    },
+    Preset {
+        name: "paper:robonova-am-pso",
+        model: Model::Am,
+        space: "table1",
+        values: &[-0.66, 0.5, 0.56, 0.83, 0.6, 0.38, 0.39, 0.17, 0.57],
+        source: "Table 6, AM+PSO",
+    },
+    Preset {
+        name: "paper:robonova-cm-pso",
+        model: Model::Cm,
+        space: "table1",
+        values: &[-0.87, 0.51, 0.7, 1.23, 0.46, 0.34, 0.38, 0.54, 0.39, 0.05],
+        source: "Table 6, CM+PSO",
+    },
+    Preset {
+        name: "paper:nao-sm-pso",
+        model: Model::Sm,
+        space: "table9",
+        values: &[-0.032, 0.13, 0.55, 0.60, 0.91, 0.35, 0.14],
+        source: "Table 10, SM",
+    },
+    Preset {
+        name: "paper:nao-cm-pso",
+        model: Model::Cm,
+        space: "table9",
+        values: &[-0.10, 0.11, 0.57, 0.66, 0.97, 0.35, 0.18, 0.19, 0.24, 0.06],
+        source: "Table 10, CM",
+    },
+];
+
+/// The gait file of a built-in preset, or `None` for an unknown name.
+pub fn preset(name: &str) -> Option<GaitFile> {
+    PRESETS.iter().find(|p| p.name == name).map(|p| {
+        let mut g = GaitFile::new(p.model, Params::from_vector(p.model, p.values));
+        g.space = Some(p.space.to_string());
+        g.description = Some(format!(
+            "{} of Maximo, Colombini & Ribeiro (2017)",
+            p.source
+        ));
+        g
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::space::SearchSpace;
+
+    #[test]
+    fn every_preset_lies_inside_its_table() {
+        for p in PRESETS {
+            assert_eq!(p.values.len(), p.model.dim(), "{}", p.name);
+            let space = SearchSpace::named(p.space).unwrap();
+            space
+                .validate(p.model, p.values)
+                .unwrap_or_else(|e| panic!("{}: {e}", p.name));
+            assert!(preset(p.name).is_some());
+        }
+        assert!(preset("paper:nope").is_none());
+    }
+}

@@ -1,0 +1,334 @@
+//! CMA-ES after N. Hansen, "The CMA Evolution Strategy: A Tutorial" (2016): weighted recombination
+//! of the μ = ⌊λ/2⌋ best, cumulative step-size adaptation, rank-one and rank-μ covariance updates,
+//! default population λ = 4 + ⌊3 ln D⌋; optional IPOP restarts (population doubled at each restart).
+//!
+//! **Bound handling** (documented choice): the search runs in the box normalized to [0, 1]^D.
+//! Samples are drawn unbounded; each is evaluated at its projection onto the box, and ranked by
+//! f(projection) − α·‖u − projection‖² with α = 1000 (unit-box distance), so that points outside
+//! the box rank below their projections and the mean is pulled back without resampling.
+//! The initial mean is uniform in the box (seeded), σ₀ = 0.3 of the box width.
+
+use crate::{BestSoFar, Bounds, Optimizer, sane};
+use nalgebra::{DMatrix, DVector, SymmetricEigen};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::StandardNormal;
+use serde::{Deserialize, Serialize};
+
+/// CMA-ES settings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct CmaesConfig {
+    /// Population λ; `None` = 4 + ⌊3 ln D⌋.
+    pub population: Option<usize>,
+    /// Initial step size, as a fraction of the box width.
+    pub sigma0: f64,
+    /// IPOP: restart with doubled population when the search stalls.
+    pub restarts: bool,
+    /// At most this many restarts.
+    pub max_restarts: usize,
+    /// Penalty weight α of the bound handling (unit-box distance squared).
+    pub bound_penalty: f64,
+}
+
+impl Default for CmaesConfig {
+    fn default() -> Self {
+        CmaesConfig {
+            population: None,
+            sigma0: 0.3,
+            restarts: false,
+            max_restarts: 9,
+            bound_penalty: 1000.0,
+        }
+    }
+}
+
+/// Strategy constants derived from D and λ.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct Constants {
+    lambda: usize,
+    mu: usize,
+    weights: Vec<f64>,
+    mueff: f64,
+    cs: f64,
+    ds: f64,
+    cc: f64,
+    c1: f64,
+    cmu: f64,
+    chi_n: f64,
+}
+
+impl Constants {
+    fn new(n: usize, lambda: usize) -> Constants {
+        let nf = n as f64;
+        let mu = lambda / 2;
+        let raw: Vec<f64> = (1..=mu)
+            .map(|i| ((lambda as f64 + 1.0) / 2.0).ln() - (i as f64).ln())
+            .collect();
+        let sum: f64 = raw.iter().sum();
+        let weights: Vec<f64> = raw.iter().map(|w| w / sum).collect();
+        let mueff = 1.0 / weights.iter().map(|w| w * w).sum::<f64>();
+        let cs = (mueff + 2.0) / (nf + mueff + 5.0);
+        let ds = 1.0 + 2.0 * (((mueff - 1.0) / (nf + 1.0)).sqrt() - 1.0).max(0.0) + cs;
+        let cc = (4.0 + mueff / nf) / (nf + 4.0 + 2.0 * mueff / nf);
+        let c1 = 2.0 / ((nf + 1.3).powi(2) + mueff);
+        let cmu = (1.0 - c1).min(2.0 * (mueff - 2.0 + 1.0 / mueff) / ((nf + 2.0).powi(2) + mueff));
+        let chi_n = nf.sqrt() * (1.0 - 1.0 / (4.0 * nf) + 1.0 / (21.0 * nf * nf));
+        Constants {
+            lambda,
+            mu,
+            weights,
+            mueff,
+            cs,
+            ds,
+            cc,
+            c1,
+            cmu,
+            chi_n,
+        }
+    }
+}
+
+/// The CMA-ES state (everything, generator included, serializes).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Cmaes {
+    /// Settings.
+    pub config: CmaesConfig,
+    bounds: Bounds,
+    rng: ChaCha8Rng,
+    k: Constants,
+    mean: DVector<f64>,
+    /// Step size σ (unit box).
+    pub sigma: f64,
+    c: DMatrix<f64>,
+    b: DMatrix<f64>,
+    d: DVector<f64>,
+    ps: DVector<f64>,
+    pc: DVector<f64>,
+    generation: u64,
+    /// Generations since the last (re)start.
+    gen_since_restart: u64,
+    /// Restarts done so far.
+    pub restarts: usize,
+    recent_best: Vec<f64>,
+    pending_u: Vec<DVector<f64>>,
+    best: BestSoFar,
+}
+
+impl Cmaes {
+    /// A CMA-ES with a seeded random initial mean.
+    pub fn new(config: CmaesConfig, bounds: Bounds, seed: u64) -> Cmaes {
+        let n = bounds.dim();
+        let lambda = config
+            .population
+            .unwrap_or(4 + (3.0 * (n as f64).ln()).floor() as usize)
+            .max(2);
+        let mut s = Cmaes {
+            config,
+            rng: ChaCha8Rng::seed_from_u64(seed),
+            k: Constants::new(n, lambda),
+            mean: DVector::zeros(n),
+            sigma: config.sigma0,
+            c: DMatrix::identity(n, n),
+            b: DMatrix::identity(n, n),
+            d: DVector::from_element(n, 1.0),
+            ps: DVector::zeros(n),
+            pc: DVector::zeros(n),
+            generation: 0,
+            gen_since_restart: 0,
+            restarts: 0,
+            recent_best: Vec::new(),
+            pending_u: Vec::new(),
+            best: BestSoFar::new(),
+            bounds,
+        };
+        s.restart(lambda);
+        s
+    }
+
+    /// The current population size λ.
+    pub fn population(&self) -> usize {
+        self.k.lambda
+    }
+
+    fn restart(&mut self, lambda: usize) {
+        let n = self.bounds.dim();
+        self.k = Constants::new(n, lambda);
+        self.mean = DVector::from_fn(n, |_, _| self.rng.random::<f64>());
+        self.sigma = self.config.sigma0;
+        self.c = DMatrix::identity(n, n);
+        self.b = DMatrix::identity(n, n);
+        self.d = DVector::from_element(n, 1.0);
+        self.ps = DVector::zeros(n);
+        self.pc = DVector::zeros(n);
+        self.gen_since_restart = 0;
+        self.recent_best.clear();
+    }
+
+    fn to_box(&self, u: &DVector<f64>) -> Vec<f64> {
+        (0..self.bounds.dim())
+            .map(|i| self.bounds.lo[i] + u[i].clamp(0.0, 1.0) * self.bounds.width(i))
+            .collect()
+    }
+
+    fn stalled(&self) -> bool {
+        let n = self.bounds.dim() as f64;
+        let max_sd = (0..self.c.nrows())
+            .map(|i| self.c[(i, i)].sqrt())
+            .fold(0.0, f64::max);
+        let dmax = self.d.max();
+        let dmin = self.d.min().max(1e-300);
+        let window = 10 + (30.0 * n / self.k.lambda as f64).ceil() as usize;
+        let flat = self.recent_best.len() >= window && {
+            let tail = &self.recent_best[self.recent_best.len() - window..];
+            let hi = tail.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            let lo = tail.iter().copied().fold(f64::INFINITY, f64::min);
+            hi - lo < 1e-12
+        };
+        self.sigma * max_sd < 1e-12 || (dmax / dmin).powi(2) > 1e14 || flat
+    }
+
+    fn update(&mut self, fitness: &[f64]) {
+        let n = self.bounds.dim();
+        let k = self.k.clone();
+        // Rank by penalized fitness, best first.
+        let scored: Vec<f64> = self
+            .pending_u
+            .iter()
+            .zip(fitness)
+            .map(|(u, f)| {
+                let dist2: f64 = u.iter().map(|v| (v - v.clamp(0.0, 1.0)).powi(2)).sum();
+                sane(*f) - self.config.bound_penalty * dist2
+            })
+            .collect();
+        let mut order: Vec<usize> = (0..scored.len()).collect();
+        order.sort_by(|a, b| scored[*b].total_cmp(&scored[*a]));
+        let ys: Vec<DVector<f64>> = order[..k.mu]
+            .iter()
+            .map(|&i| (&self.pending_u[i] - &self.mean) / self.sigma)
+            .collect();
+        let mut yw = DVector::zeros(n);
+        for (w, y) in k.weights.iter().zip(&ys) {
+            yw += y * *w;
+        }
+        self.mean += &yw * self.sigma;
+        // C^{-1/2} y_w = B D^{-1} Bᵀ y_w
+        let dinv = self.d.map(|v| 1.0 / v);
+        let c_inv_sqrt_yw = &self.b * dinv.component_mul(&(self.b.transpose() * &yw));
+        self.ps = &self.ps * (1.0 - k.cs) + c_inv_sqrt_yw * (k.cs * (2.0 - k.cs) * k.mueff).sqrt();
+        self.gen_since_restart += 1;
+        let ps_norm = self.ps.norm();
+        let hsig = ps_norm / (1.0 - (1.0 - k.cs).powi(2 * self.gen_since_restart as i32)).sqrt()
+            < (1.4 + 2.0 / (n as f64 + 1.0)) * k.chi_n;
+        let h = if hsig { 1.0 } else { 0.0 };
+        self.pc = &self.pc * (1.0 - k.cc) + &yw * (h * (k.cc * (2.0 - k.cc) * k.mueff).sqrt());
+        let delta = (1.0 - h) * k.cc * (2.0 - k.cc);
+        let mut rank_mu = DMatrix::zeros(n, n);
+        for (w, y) in k.weights.iter().zip(&ys) {
+            rank_mu += (y * y.transpose()) * *w;
+        }
+        self.c = &self.c * (1.0 + k.c1 * delta - k.c1 - k.cmu)
+            + (&self.pc * self.pc.transpose()) * k.c1
+            + rank_mu * k.cmu;
+        self.sigma *= ((k.cs / k.ds) * (ps_norm / k.chi_n - 1.0)).exp();
+        // Eigendecomposition (symmetrized to absorb rounding).
+        let sym = (&self.c + self.c.transpose()) * 0.5;
+        let eig = SymmetricEigen::new(sym.clone());
+        self.c = sym;
+        self.b = eig.eigenvectors;
+        self.d = eig.eigenvalues.map(|v| v.max(1e-300).sqrt());
+        self.recent_best.push(scored[order[0]]);
+        if self.recent_best.len() > 1000 {
+            self.recent_best.remove(0);
+        }
+        self.generation += 1;
+        if self.config.restarts && self.restarts < self.config.max_restarts && self.stalled() {
+            self.restarts += 1;
+            let lambda = self.k.lambda * 2;
+            self.restart(lambda);
+        }
+    }
+}
+
+impl Optimizer for Cmaes {
+    fn ask(&mut self) -> Vec<Vec<f64>> {
+        let n = self.bounds.dim();
+        self.pending_u = (0..self.k.lambda)
+            .map(|_| {
+                let z = DVector::from_fn(n, |_, _| self.rng.sample::<f64, _>(StandardNormal));
+                &self.mean + (&self.b * self.d.component_mul(&z)) * self.sigma
+            })
+            .collect();
+        self.pending_u.iter().map(|u| self.to_box(u)).collect()
+    }
+
+    fn tell(&mut self, fitness: &[f64]) {
+        assert_eq!(
+            fitness.len(),
+            self.pending_u.len(),
+            "one fitness per sample"
+        );
+        for (u, f) in self.pending_u.iter().zip(fitness) {
+            let x = self.to_box(u);
+            self.best.offer(&x, sane(*f));
+        }
+        self.update(fitness);
+        self.pending_u.clear();
+    }
+
+    fn best(&self) -> Option<(&[f64], f64)> {
+        self.best.get()
+    }
+
+    fn bounds(&self) -> &Bounds {
+        &self.bounds
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::functions::Function;
+
+    #[test]
+    fn default_population_is_4_plus_3_ln_d() {
+        let c = Cmaes::new(CmaesConfig::default(), Bounds::cube(10, -5.0, 5.0), 0);
+        assert_eq!(c.population(), 10);
+        let c = Cmaes::new(CmaesConfig::default(), Bounds::cube(2, -5.0, 5.0), 0);
+        assert_eq!(c.population(), 6);
+    }
+
+    #[test]
+    fn candidates_lie_in_the_box_even_when_the_optimum_is_on_a_bound() {
+        let b = Bounds::cube(3, 1.0, 2.0);
+        let mut c = Cmaes::new(CmaesConfig::default(), b.clone(), 5);
+        for _ in 0..200 {
+            let xs = c.ask();
+            assert!(xs.iter().all(|x| b.contains(x)));
+            // Optimum at the lower corner (1, 1, 1): outside the interior.
+            let f: Vec<f64> = xs.iter().map(|x| -x.iter().sum::<f64>()).collect();
+            c.tell(&f);
+        }
+        let (x, _) = c.best().unwrap();
+        assert!(x.iter().all(|v| (v - 1.0).abs() < 1e-6), "{x:?}");
+    }
+
+    #[test]
+    fn ipop_restarts_double_the_population() {
+        let cfg = CmaesConfig {
+            restarts: true,
+            ..Default::default()
+        };
+        let mut c = Cmaes::new(cfg, Bounds::cube(2, -5.12, 5.12), 3);
+        let lambda0 = c.population();
+        for _ in 0..3000 {
+            let xs = c.ask();
+            let f: Vec<f64> = xs.iter().map(|x| -Function::Rastrigin.eval(x)).collect();
+            c.tell(&f);
+            if c.restarts > 0 {
+                break;
+            }
+        }
+        assert!(c.restarts > 0);
+        assert_eq!(c.population(), 2 * lambda0);
+    }
+}

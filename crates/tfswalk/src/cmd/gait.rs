@@ -1,0 +1,135 @@
+//! `tfswalk gait show|sample`: inspect a walk and sample its joint targets.
+
+use super::util::{load_gait, write_atomic};
+use anyhow::{Result, bail};
+use clap::Subcommand;
+use gait::{GAIT_JOINTS, SearchSpace};
+use std::fmt::Write;
+use std::path::PathBuf;
+
+/// Gait subcommands.
+#[derive(Subcommand)]
+pub enum GaitCmd {
+    /// Print a walk's model, parameters (with units) and whether they lie inside the search space.
+    Show {
+        /// A gait file (JSON) or a preset name (e.g. paper:robonova-cm-pso).
+        gait: String,
+    },
+    /// Write the joint targets (rad) as CSV: `t,left_hip_pitch,...`, time from the start of walking
+    /// (after settling), with the start-up amplitude ramp applied.
+    Sample {
+        /// A gait file (JSON) or a preset name.
+        gait: String,
+        /// Seconds to sample.
+        #[arg(long, default_value_t = 2.0)]
+        duration: f64,
+        /// Samples per second.
+        #[arg(long, default_value_t = 100.0)]
+        rate: f64,
+        /// Write the CSV here instead of stdout.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+}
+
+/// Runs a gait subcommand.
+pub fn run(cmd: GaitCmd) -> Result<()> {
+    match cmd {
+        GaitCmd::Show { gait } => show(&gait),
+        GaitCmd::Sample {
+            gait,
+            duration,
+            rate,
+            out,
+        } => {
+            if !(duration.is_finite() && duration >= 0.0) {
+                bail!("--duration must be a non-negative number of seconds, got {duration}");
+            }
+            if !(rate.is_finite() && rate > 0.0) {
+                bail!("--rate must be a positive number of samples per second, got {rate}");
+            }
+            let csv = sample_csv(&load_gait(&gait)?.gait(), duration, rate);
+            match out {
+                Some(path) => write_atomic(&path, &csv),
+                None => {
+                    print!("{csv}");
+                    Ok(())
+                }
+            }
+        }
+    }
+}
+
+fn show(arg: &str) -> Result<()> {
+    let file = load_gait(arg)?;
+    println!("gait:   {arg}");
+    println!(
+        "model:  {} ({} parameters)",
+        file.model.name().to_uppercase(),
+        file.model.dim()
+    );
+    println!("knee:   {:?}", file.knee);
+    if let Some(d) = &file.description {
+        println!("about:  {d}");
+    }
+    let space = file.search_space();
+    println!(
+        "{:<6} {:>10} {:<5} {:>18}",
+        "param",
+        "value",
+        "unit",
+        format!("bounds ({})", space.as_ref().map_or("none", |s| &s.name))
+    );
+    for p in file.model.params() {
+        let bounds = space.as_ref().map_or(String::from("-"), |s| {
+            let b = s.bound(*p);
+            format!("[{}, {}]", b.lo, b.hi)
+        });
+        println!(
+            "{:<6} {:>10.4} {:<5} {:>18}",
+            p.name(),
+            file.params.get(*p),
+            p.unit(),
+            bounds
+        );
+    }
+    if !file.transfer.is_identity() {
+        println!(
+            "transfer: amplitude scale {}, period {}",
+            file.transfer.amplitude_scale,
+            file.transfer
+                .period
+                .map_or("unchanged".into(), |t| format!("{t} s"))
+        );
+    }
+    for space in space
+        .into_iter()
+        .chain([SearchSpace::table1(), SearchSpace::table9()])
+    {
+        match space.validate_params(file.model, &file.params) {
+            Ok(()) => println!("bounds check ({}): ok", space.name),
+            Err(e) => println!("bounds check ({}): {e}", space.name),
+        }
+    }
+    Ok(())
+}
+
+/// The CSV text of a gait's targets sampled at `rate` Hz for `duration` s.
+pub fn sample_csv(g: &gait::Gait, duration: f64, rate: f64) -> String {
+    let mut s = String::from("t");
+    for j in GAIT_JOINTS {
+        s.push(',');
+        s.push_str(j.name());
+    }
+    s.push('\n');
+    let n = (duration * rate + 1e-9).floor() as usize;
+    for i in 0..=n {
+        let t = i as f64 / rate;
+        write!(s, "{t:.6}").unwrap();
+        for q in g.targets(t) {
+            write!(s, ",{q:.6}").unwrap();
+        }
+        s.push('\n');
+    }
+    s
+}

@@ -1,0 +1,31 @@
+//! Helpers shared by the subcommands: resolving gait arguments and writing files.
+
+use anyhow::{Context, Result, bail};
+use gait::GaitFile;
+use std::path::Path;
+
+/// Resolves GAIT: a preset name (`paper:…`, `learned:…`) or a gait file path.
+pub fn load_gait(arg: &str) -> Result<GaitFile> {
+    if let Some(g) = gait::preset(arg) {
+        return Ok(g);
+    }
+    let path = Path::new(arg);
+    if !path.exists() {
+        let names: Vec<_> = gait::PRESETS.iter().map(|p| p.name).collect();
+        bail!(
+            "gait '{arg}' is neither a file nor a preset (presets: {})",
+            names.join(", ")
+        );
+    }
+    GaitFile::load(path).with_context(|| format!("gait file {arg}"))
+}
+
+/// Writes `text` to `path` atomically (a temporary file beside it, then a rename).
+pub fn write_atomic(path: &Path, text: &str) -> Result<()> {
+    let tmp = path.with_extension(format!(
+        "{}.tmp",
+        path.extension().and_then(|e| e.to_str()).unwrap_or("")
+    ));
+    std::fs::write(&tmp, text).with_context(|| format!("cannot write {}", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))
+}

@@ -1,0 +1,47 @@
+//! `tfswalk`: the command line. Each subcommand lives in its own module under `cmd/`.
+
+mod cmd;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Model-free humanoid walking: truncated-Fourier-series (TFS) gaits tuned by black-box optimizers
+/// in MuJoCo (Maximo, Colombini & Ribeiro, 2017).
+#[derive(Parser)]
+#[command(name = "tfswalk", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Inspect and sample walking models (gait files or presets such as paper:robonova-cm-pso).
+    #[command(subcommand)]
+    Gait(cmd::gait::GaitCmd),
+    /// Run an optimizer on a standard test function (sphere, rosenbrock, rastrigin, ellipsoid).
+    #[command(subcommand)]
+    Optim(cmd::optim::OptimCmd),
+}
+
+fn main() -> ExitCode {
+    tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env()
+                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn")),
+        )
+        .with_writer(std::io::stderr)
+        .init();
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Gait(c) => cmd::gait::run(c),
+        Command::Optim(c) => cmd::optim::run(c),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
