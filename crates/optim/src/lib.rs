@@ -96,7 +96,9 @@ impl AnyOptimizer {
         match algo {
             Algo::Pso => AnyOptimizer::Pso(Pso::new(PsoConfig::table2(), bounds, seed)),
             Algo::Ga => AnyOptimizer::Ga(Ga::new(GaConfig::table3(), bounds, seed)),
-            Algo::Cmaes => AnyOptimizer::Cmaes(Box::new(Cmaes::new(CmaesConfig::default(), bounds, seed))),
+            Algo::Cmaes => {
+                AnyOptimizer::Cmaes(Box::new(Cmaes::new(CmaesConfig::default(), bounds, seed)))
+            }
         }
     }
 

@@ -1,1 +1,22 @@
 //! MuJoCo simulation for tfswalk.
+//!
+//! * [`robot`] — robot description files (TOML + MJCF/URDF), validation against the compiled model,
+//!   the bundled robots.
+//! * [`servo`] — actuation models: hobby position servos (speed limit, deadband) and SimSpark's
+//!   velocity loop.
+//! * [`noise`] — seeded per-candidate, per-run noise streams and domain randomization.
+//! * [`experiment`] — one run of the paper's protocol and its fitness (eq. 9), and one evaluation.
+//! * [`batch`] — parallel batch evaluation over all cores, bit-identical for any thread count.
+//! * [`stand`] — holding the initial posture (the `stand` command).
+
+pub mod batch;
+pub mod experiment;
+pub mod noise;
+pub mod robot;
+pub mod servo;
+pub mod stand;
+
+pub use batch::Evaluator;
+pub use experiment::{Evaluation, ExperimentConfig, RunResult, Trajectory};
+pub use noise::{DomainRandomization, NoiseConfig};
+pub use robot::{BUNDLED, Robot, RobotError};

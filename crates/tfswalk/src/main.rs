@@ -22,6 +22,15 @@ enum Command {
     /// Run an optimizer on a standard test function (sphere, rosenbrock, rastrigin, ellipsoid).
     #[command(subcommand)]
     Optim(cmd::optim::OptimCmd),
+    /// List the bundled robots (name, DOF, mass, standing height, source).
+    Robots,
+    /// Simulate a robot holding a walk's initial posture; report whether and when it fell.
+    Stand(cmd::robot::StandArgs),
+    /// Evaluate a walk over N independent noisy 20 s trials (the paper's Table 11 protocol).
+    Evaluate(cmd::evaluate::EvaluateArgs),
+    /// Optimize a walk (the main job): PSO, GA or CMA-ES over the robot's search space, with
+    /// checkpoints every generation and --resume.
+    Optimize(cmd::optimize::OptimizeArgs),
 }
 
 fn main() -> ExitCode {
@@ -36,6 +45,10 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Gait(c) => cmd::gait::run(c),
         Command::Optim(c) => cmd::optim::run(c),
+        Command::Robots => cmd::robot::list(),
+        Command::Stand(a) => cmd::robot::stand(a),
+        Command::Evaluate(a) => cmd::evaluate::run(a),
+        Command::Optimize(a) => cmd::optimize::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,4 +1,7 @@
 //! One module per subcommand, plus the helpers they share.
+pub mod evaluate;
 pub mod gait;
 pub mod optim;
+pub mod optimize;
+pub mod robot;
 pub mod util;

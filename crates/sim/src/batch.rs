@@ -1,0 +1,126 @@
+//! Parallel batch evaluation: many walks → evaluations, spread over a rayon pool. One compiled
+//! model is shared; each worker owns one simulation state. Every run's noise stream derives from
+//! (seed, candidate index, run index), never from the worker, so results are bit-identical for any
+//! thread count and order.
+
+use crate::experiment::{DrDraw, Evaluation, ExperimentConfig, RunResult, Trajectory, run_once};
+use crate::noise::stream;
+use crate::robot::Robot;
+use gait::Gait;
+use mujoco_rs::prelude::*;
+use rayon::prelude::*;
+use std::sync::Arc;
+
+/// Evaluates walks on one robot under one protocol.
+pub struct Evaluator {
+    /// The robot.
+    pub robot: Arc<Robot>,
+    /// The protocol.
+    pub config: ExperimentConfig,
+    pool: rayon::ThreadPool,
+}
+
+impl Evaluator {
+    /// An evaluator using `threads` worker threads (0 = one per core).
+    pub fn new(robot: Arc<Robot>, config: ExperimentConfig, threads: usize) -> Evaluator {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("a thread pool");
+        Evaluator {
+            robot,
+            config,
+            pool,
+        }
+    }
+
+    /// Number of worker threads.
+    pub fn threads(&self) -> usize {
+        self.pool.current_num_threads()
+    }
+
+    /// One run of candidate `index`, run `run`, optionally logged.
+    pub fn run(
+        &self,
+        data: &mut MjData<&MjModel>,
+        gait: &Gait,
+        seed: u64,
+        index: u64,
+        run: u64,
+        log: Option<&mut Trajectory>,
+    ) -> RunResult {
+        let mut rng = stream(seed, index, run);
+        match &self.config.randomization {
+            None => run_once(&self.robot, data, gait, &self.config, &mut rng, None, log),
+            Some(dr) => {
+                let draw = DrDraw::draw(dr, &self.robot, &mut rng);
+                let model = draw.apply(&self.robot);
+                let mut d = MjData::new(&model);
+                run_once(
+                    &self.robot,
+                    &mut d,
+                    gait,
+                    &self.config,
+                    &mut rng,
+                    Some(&draw),
+                    log,
+                )
+            }
+        }
+    }
+
+    /// Evaluates every walk (`runs` runs each); candidate i uses noise index `first_index + i`.
+    pub fn evaluate_batch(&self, gaits: &[Gait], seed: u64, first_index: u64) -> Vec<Evaluation> {
+        let runs = self.config.runs.max(1);
+        let tasks: Vec<(usize, usize)> = (0..gaits.len())
+            .flat_map(|c| (0..runs).map(move |r| (c, r)))
+            .collect();
+        let model = &self.robot.model;
+        let results: Vec<RunResult> = self.pool.install(|| {
+            tasks
+                .par_iter()
+                .map_init(
+                    || MjData::new(model),
+                    |data, &(c, r)| {
+                        self.run(
+                            data,
+                            &gaits[c],
+                            seed,
+                            first_index + c as u64,
+                            r as u64,
+                            None,
+                        )
+                    },
+                )
+                .collect()
+        });
+        results
+            .chunks(runs)
+            .map(|c| Evaluation::from_runs(c.to_vec()))
+            .collect()
+    }
+
+    /// `trials` independent runs of one walk (noise index `index`), each with its trajectory.
+    pub fn trials(
+        &self,
+        gait: &Gait,
+        trials: usize,
+        seed: u64,
+        index: u64,
+    ) -> Vec<(RunResult, Trajectory)> {
+        let model = &self.robot.model;
+        self.pool.install(|| {
+            (0..trials)
+                .into_par_iter()
+                .map_init(
+                    || MjData::new(model),
+                    |data, r| {
+                        let mut log = Trajectory::default();
+                        let res = self.run(data, gait, seed, index, r as u64, Some(&mut log));
+                        (res, log)
+                    },
+                )
+                .collect()
+        })
+    }
+}

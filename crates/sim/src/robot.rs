@@ -1,0 +1,493 @@
+//! Robot descriptions: a small TOML file next to an MJCF (or URDF) model that says which joint is
+//! which gait joint (with a sign), the rest pose, the servo model, the control period, the fall rule
+//! and the default search space. Loading validates every name against the compiled model.
+
+use crate::servo::ServoSpec;
+use gait::{GAIT_JOINTS, GaitJoint, JointTargets, NUM_GAIT_JOINTS, SearchSpace};
+use mujoco_rs::prelude::*;
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use thiserror::Error;
+
+/// Why a robot could not be loaded.
+#[derive(Debug, Error)]
+pub enum RobotError {
+    /// The description or the model file could not be read.
+    #[error("{path}: {msg}")]
+    Io {
+        /// The file.
+        path: String,
+        /// What went wrong.
+        msg: String,
+    },
+    /// The TOML is malformed.
+    #[error("{path}: {msg}")]
+    Toml {
+        /// The file.
+        path: String,
+        /// The parser's message (names the field).
+        msg: String,
+    },
+    /// MuJoCo refused the model.
+    #[error("{path}: MuJoCo could not compile the model: {msg}")]
+    Compile {
+        /// The model file.
+        path: String,
+        /// MuJoCo's message.
+        msg: String,
+    },
+    /// A name in the description does not exist in the model.
+    #[error("{path}: {field}: no {kind} named '{name}' in the model (it has: {available})")]
+    UnknownName {
+        /// The description file.
+        path: String,
+        /// The field that names it.
+        field: String,
+        /// joint, body or actuator.
+        kind: &'static str,
+        /// The bad name.
+        name: String,
+        /// The names that exist.
+        available: String,
+    },
+    /// A value is out of range or inconsistent.
+    #[error("{path}: {field}: {msg}")]
+    Invalid {
+        /// The description file.
+        path: String,
+        /// The field.
+        field: String,
+        /// What is wrong.
+        msg: String,
+    },
+    /// Neither a bundled robot nor a file.
+    #[error("unknown robot '{0}' (bundled: {1}; or give a path to a robot .toml file)")]
+    Unknown(String, String),
+}
+
+/// Which gait joint drives which model joint.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointSpec {
+    /// The model's joint name.
+    pub joint: String,
+    /// +1 or −1: the model joint's angle is sign × the gait's angle (gait conventions: see `gait`).
+    #[serde(default = "one")]
+    pub sign: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// The fall rule: fallen when the torso is lower than `min_height` or tilted so far that the z
+/// component of its up vector is below `min_up`.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FallRule {
+    /// Torso body origin height (m) below which the robot has fallen.
+    pub min_height: f64,
+    /// Minimum z component of the torso's up axis (cos of the tilt).
+    pub min_up: f64,
+}
+
+/// A search space named (`table1`, `table9`) or given as bounds per parameter.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(untagged)]
+pub enum SpaceSpec {
+    /// `table1` or `table9`.
+    Named(String),
+    /// `{ Oh = [-1, 0], ... }` — parameters not given take Table 1's bounds.
+    Bounds(BTreeMap<String, [f64; 2]>),
+}
+
+/// The robot description file (TOML), as written.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotSpec {
+    /// Short name.
+    pub name: String,
+    /// MJCF or URDF path, relative to the description file.
+    pub model: String,
+    /// Where the model comes from.
+    #[serde(default)]
+    pub source: String,
+    /// The body whose pose is the robot's pose.
+    pub torso: String,
+    /// Control period (s): targets are computed and sent at this rate.
+    pub control_period: f64,
+    /// Default search space.
+    pub search_space: SpaceSpec,
+    /// Torso height (m) when standing on straight legs; the robot is placed there.
+    pub spawn_height: f64,
+    /// Actuation model.
+    pub servo: ServoSpec,
+    /// Fall rule.
+    pub fall: FallRule,
+    /// Gait joint name → model joint.
+    pub joints: BTreeMap<String, JointSpec>,
+    /// Rest angles (rad) by model joint name; others rest at 0.
+    #[serde(default)]
+    pub rest: BTreeMap<String, f64>,
+}
+
+/// One actuated joint of the compiled model.
+#[derive(Debug, Clone)]
+pub struct Actuated {
+    /// Actuator index.
+    pub actuator: usize,
+    /// The joint's name.
+    pub joint: String,
+    /// qpos address.
+    pub qpos: usize,
+    /// qvel address.
+    pub dof: usize,
+    /// Joint range (lo, hi); (−∞, ∞) when unlimited.
+    pub range: (f64, f64),
+    /// Rest angle.
+    pub rest: f64,
+}
+
+/// A loaded robot: its compiled model and every index the simulation needs.
+pub struct Robot {
+    /// The description as written.
+    pub spec: RobotSpec,
+    /// The compiled model (shared by all workers).
+    pub model: MjModel,
+    /// Torso body id.
+    pub torso: usize,
+    /// qpos address of the floating base (free joint), if any.
+    pub root_qpos: Option<usize>,
+    /// Every actuated joint, in actuator order.
+    pub actuated: Vec<Actuated>,
+    /// For each gait joint: index into `actuated` and sign.
+    pub gait_map: [(usize, f64); NUM_GAIT_JOINTS],
+    /// Simulation steps per control period.
+    pub control_steps: usize,
+    /// The default search space.
+    pub space: SearchSpace,
+    /// Where it was loaded from (a bundled name or a path).
+    pub origin: String,
+}
+
+/// A robot that ships with tfswalk: name, description text, model text.
+pub struct Bundled {
+    /// Name used by `--robot`.
+    pub name: &'static str,
+    /// The description (TOML).
+    pub toml: &'static str,
+    /// The MJCF.
+    pub mjcf: &'static str,
+}
+
+/// The robots built by this project, embedded in the binary.
+pub const BUNDLED: &[Bundled] = &[Bundled {
+    name: "robonova",
+    toml: include_str!("../../../robots/robonova/robonova.toml"),
+    mjcf: include_str!("../../../robots/robonova/robonova.xml"),
+}];
+
+fn names(model: &MjModel, kind: MjtObjBase, n: usize) -> Vec<String> {
+    (0..n)
+        .filter_map(|i| model.id_to_name(kind, i).map(str::to_string))
+        .collect()
+}
+
+impl Robot {
+    /// Loads a bundled robot by name, or a robot description file by path.
+    pub fn load(name_or_path: &str) -> Result<Robot, RobotError> {
+        if let Some(b) = BUNDLED.iter().find(|b| b.name == name_or_path) {
+            let spec = parse_spec(b.toml, b.name)?;
+            let model = MjModel::from_xml_string(b.mjcf).map_err(|e| RobotError::Compile {
+                path: format!("{} (bundled)", b.name),
+                msg: e.to_string(),
+            })?;
+            return Robot::build(spec, model, b.name);
+        }
+        let path = Path::new(name_or_path);
+        if !path.exists() {
+            let bundled: Vec<_> = BUNDLED.iter().map(|b| b.name).collect();
+            return Err(RobotError::Unknown(
+                name_or_path.to_string(),
+                bundled.join(", "),
+            ));
+        }
+        let text = std::fs::read_to_string(path).map_err(|e| RobotError::Io {
+            path: path.display().to_string(),
+            msg: e.to_string(),
+        })?;
+        let spec = parse_spec(&text, &path.display().to_string())?;
+        let model_path: PathBuf = path.parent().unwrap_or(Path::new(".")).join(&spec.model);
+        if !model_path.exists() {
+            return Err(RobotError::Io {
+                path: model_path.display().to_string(),
+                msg: "model file not found (field 'model')".into(),
+            });
+        }
+        let model = MjModel::from_xml(&model_path).map_err(|e| RobotError::Compile {
+            path: model_path.display().to_string(),
+            msg: e.to_string(),
+        })?;
+        Robot::build(spec, model, &path.display().to_string())
+    }
+
+    fn build(spec: RobotSpec, model: MjModel, origin: &str) -> Result<Robot, RobotError> {
+        let path = origin.to_string();
+        let invalid = |field: &str, msg: String| RobotError::Invalid {
+            path: path.clone(),
+            field: field.into(),
+            msg,
+        };
+        let ffi = model.ffi();
+        let (njnt, nbody, nu) = (ffi.njnt as usize, ffi.nbody as usize, ffi.nu as usize);
+        let unknown = |field: String, kind: &'static str, name: &str, all: Vec<String>| {
+            RobotError::UnknownName {
+                path: path.clone(),
+                field,
+                kind,
+                name: name.to_string(),
+                available: all.join(", "),
+            }
+        };
+        let torso = model
+            .name_to_id(MjtObjBase::mjOBJ_BODY, &spec.torso)
+            .ok_or_else(|| {
+                unknown(
+                    "torso".into(),
+                    "body",
+                    &spec.torso,
+                    names(&model, MjtObjBase::mjOBJ_BODY, nbody),
+                )
+            })?;
+        if !(spec.control_period > 0.0) {
+            return Err(invalid(
+                "control_period",
+                format!("must be positive, got {}", spec.control_period),
+            ));
+        }
+        let dt = model.opt().timestep;
+        let control_steps = (spec.control_period / dt).round().max(1.0) as usize;
+        let space = match &spec.search_space {
+            SpaceSpec::Named(n) => SearchSpace::named(n).ok_or_else(|| {
+                invalid(
+                    "search_space",
+                    format!("unknown space '{n}' (expected table1, table9 or a table of bounds)"),
+                )
+            })?,
+            SpaceSpec::Bounds(map) => {
+                let mut s = SearchSpace::table1();
+                s.name = format!("{} bounds", spec.name);
+                for (k, [lo, hi]) in map {
+                    let p = gait::Param::from_name(k).ok_or_else(|| {
+                        invalid(&format!("search_space.{k}"), "unknown parameter".into())
+                    })?;
+                    if !(lo <= hi) {
+                        return Err(invalid(
+                            &format!("search_space.{k}"),
+                            format!("[{lo}, {hi}] is empty"),
+                        ));
+                    }
+                    s.bounds[p as usize] = gait::Bound { lo: *lo, hi: *hi };
+                }
+                s
+            }
+        };
+        // Root free joint.
+        let jnt_type = model.jnt_type();
+        let qposadr = model.jnt_qposadr();
+        let dofadr = model.jnt_dofadr();
+        let root_qpos = (0..njnt)
+            .find(|&j| jnt_type[j] == MjtJoint::mjJNT_FREE)
+            .map(|j| qposadr[j] as usize);
+        // Actuated joints.
+        let trnid = model.actuator_trnid();
+        let jnt_range = model.jnt_range();
+        let limited = model.jnt_limited();
+        let mut actuated = Vec::with_capacity(nu);
+        for a in 0..nu {
+            let j = trnid[a][0];
+            if j < 0 || j as usize >= njnt {
+                return Err(invalid(
+                    "model",
+                    format!("actuator {a} does not drive a joint"),
+                ));
+            }
+            let j = j as usize;
+            let jname = model
+                .id_to_name(MjtObjBase::mjOBJ_JOINT, j)
+                .unwrap_or("")
+                .to_string();
+            let range = if limited[j] {
+                (jnt_range[j][0], jnt_range[j][1])
+            } else {
+                (f64::NEG_INFINITY, f64::INFINITY)
+            };
+            actuated.push(Actuated {
+                actuator: a,
+                rest: spec.rest.get(&jname).copied().unwrap_or(0.0),
+                joint: jname,
+                qpos: qposadr[j] as usize,
+                dof: dofadr[j] as usize,
+                range,
+            });
+        }
+        let joint_names = || names(&model, MjtObjBase::mjOBJ_JOINT, njnt);
+        for name in spec.rest.keys() {
+            if !actuated.iter().any(|a| &a.joint == name) {
+                return Err(unknown(
+                    format!("rest.{name}"),
+                    "actuated joint",
+                    name,
+                    actuated.iter().map(|a| a.joint.clone()).collect(),
+                ));
+            }
+        }
+        for key in spec.joints.keys() {
+            if GaitJoint::from_name(key).is_none() {
+                return Err(invalid(
+                    &format!("joints.{key}"),
+                    format!(
+                        "not a gait joint (expected one of {})",
+                        GAIT_JOINTS.map(|j| j.name()).join(", ")
+                    ),
+                ));
+            }
+        }
+        let mut gait_map = [(0, 1.0); NUM_GAIT_JOINTS];
+        for gj in GAIT_JOINTS {
+            let field = format!("joints.{}", gj.name());
+            let js = spec.joints.get(gj.name()).ok_or_else(|| {
+                invalid(
+                    &field,
+                    "missing: every gait joint needs a model joint".into(),
+                )
+            })?;
+            if model
+                .name_to_id(MjtObjBase::mjOBJ_JOINT, &js.joint)
+                .is_none()
+            {
+                return Err(unknown(field, "joint", &js.joint, joint_names()));
+            }
+            let idx = actuated
+                .iter()
+                .position(|a| a.joint == js.joint)
+                .ok_or_else(|| invalid(&field, format!("joint '{}' has no actuator", js.joint)))?;
+            if js.sign != 1.0 && js.sign != -1.0 {
+                return Err(invalid(
+                    &format!("{field}.sign"),
+                    format!("must be 1 or -1, got {}", js.sign),
+                ));
+            }
+            gait_map[gj.index()] = (idx, js.sign);
+        }
+        spec.servo.check().map_err(|m| invalid("servo", m))?;
+        if !(spec.fall.min_up >= -1.0 && spec.fall.min_up <= 1.0) {
+            return Err(invalid("fall.min_up", "must lie in [-1, 1]".into()));
+        }
+        Ok(Robot {
+            spec,
+            model,
+            torso,
+            root_qpos,
+            actuated,
+            gait_map,
+            control_steps,
+            space,
+            origin: origin.to_string(),
+        })
+    }
+
+    /// The robot's name.
+    pub fn name(&self) -> &str {
+        &self.spec.name
+    }
+
+    /// The rest pose in gait-joint space (rest angle × sign).
+    pub fn rest_gait(&self) -> JointTargets {
+        let mut r = [0.0; NUM_GAIT_JOINTS];
+        for (i, (idx, sign)) in self.gait_map.iter().enumerate() {
+            r[i] = self.actuated[*idx].rest * sign;
+        }
+        r
+    }
+
+    /// Total mass (kg).
+    pub fn mass(&self) -> f64 {
+        self.model.body_mass().iter().sum()
+    }
+
+    /// Hinge/slide degrees of freedom (excluding a floating base).
+    pub fn dof(&self) -> usize {
+        let nv = self.model.ffi().nv as usize;
+        if self.root_qpos.is_some() { nv - 6 } else { nv }
+    }
+
+    /// The height of the highest geom point above the lowest one, standing at rest on straight
+    /// legs (m): the robot's standing height.
+    pub fn standing_height(&self) -> f64 {
+        let mut data = MjData::new(&self.model);
+        self.place(&mut data, 0.0, 0.0, 0.0);
+        data.forward();
+        let sizes = self.model.geom_size();
+        let types = self.model.geom_type();
+        let rbound = self.model.geom_rbound();
+        let xpos = data.geom_xpos();
+        let xmat = data.geom_xmat();
+        let bodies = self.model.geom_bodyid();
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for g in 0..self.model.ffi().ngeom as usize {
+            if bodies[g] == 0 {
+                continue;
+            }
+            let half = match types[g] {
+                MjtGeomBase::mjGEOM_BOX => {
+                    let m = &xmat[g];
+                    (0..3).map(|k| (m[6 + k] * sizes[g][k]).abs()).sum::<f64>()
+                }
+                MjtGeomBase::mjGEOM_SPHERE => sizes[g][0],
+                MjtGeomBase::mjGEOM_CAPSULE => sizes[g][0] + (xmat[g][8] * sizes[g][1]).abs(),
+                MjtGeomBase::mjGEOM_CYLINDER => {
+                    sizes[g][0] * (1.0 - xmat[g][8].powi(2)).sqrt()
+                        + (xmat[g][8] * sizes[g][1]).abs()
+                }
+                _ => rbound[g],
+            };
+            lo = lo.min(xpos[g][2] - half);
+            hi = hi.max(xpos[g][2] + half);
+        }
+        hi - lo
+    }
+
+    /// Resets `data` and places the robot at (x, y) with heading `yaw` (rad), torso at the spawn
+    /// height, every actuated joint at its rest angle.
+    pub fn place<M: mujoco_rs::wrappers::mj_model::traits::ModelType>(
+        &self,
+        data: &mut MjData<M>,
+        x: f64,
+        y: f64,
+        yaw: f64,
+    ) {
+        data.reset();
+        let qpos = data.qpos_mut();
+        if let Some(r) = self.root_qpos {
+            qpos[r] = x;
+            qpos[r + 1] = y;
+            qpos[r + 2] = self.spec.spawn_height;
+            qpos[r + 3] = (yaw / 2.0).cos();
+            qpos[r + 4] = 0.0;
+            qpos[r + 5] = 0.0;
+            qpos[r + 6] = (yaw / 2.0).sin();
+        }
+        for a in &self.actuated {
+            qpos[a.qpos] = a.rest;
+        }
+    }
+}
+
+fn parse_spec(text: &str, path: &str) -> Result<RobotSpec, RobotError> {
+    toml::from_str(text).map_err(|e| RobotError::Toml {
+        path: path.to_string(),
+        msg: e.to_string().replace('\n', " "),
+    })
+}

@@ -1,0 +1,142 @@
+//! Actuation models: how a joint target becomes an actuator control each control period.
+
+use serde::Deserialize;
+
+/// The servo model of a robot (the `[servo]` table of its description).
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum ServoSpec {
+    /// A hobby position servo (e.g. the HSR-8498HB): the model's `position` actuators hold the
+    /// setpoint with their kp/kv and torque limit; here the setpoint slews towards the target at
+    /// most `max_speed` (rad/s), and ignores target changes smaller than `deadband` (rad).
+    Position {
+        /// Maximum speed (rad/s).
+        max_speed: f64,
+        /// Deadband (rad); 0 = none.
+        #[serde(default)]
+        deadband: f64,
+    },
+    /// SimSpark's interface: every control period the agent turns the target into a joint velocity
+    /// command v = gain·(q* − q), clamped to ±`max_speed`; the model's `velocity` actuators drive
+    /// it with their force limit.
+    VelocityLoop {
+        /// Position-loop gain (1/s).
+        gain: f64,
+        /// Maximum joint speed (rad/s).
+        max_speed: f64,
+    },
+}
+
+impl ServoSpec {
+    /// Checks the numbers.
+    pub fn check(&self) -> Result<(), String> {
+        let ok = match *self {
+            ServoSpec::Position {
+                max_speed,
+                deadband,
+            } => max_speed > 0.0 && deadband >= 0.0,
+            ServoSpec::VelocityLoop { gain, max_speed } => gain > 0.0 && max_speed > 0.0,
+        };
+        if ok {
+            Ok(())
+        } else {
+            Err(format!("{self:?}: speeds and gains must be positive"))
+        }
+    }
+}
+
+/// Per-run servo state: the current setpoint of each actuator.
+#[derive(Debug, Clone, Default)]
+pub struct ServoState {
+    setpoint: Vec<f64>,
+}
+
+impl ServoState {
+    /// Starts every setpoint at `start` (the rest pose).
+    pub fn reset(&mut self, start: impl Iterator<Item = f64>) {
+        self.setpoint.clear();
+        self.setpoint.extend(start);
+    }
+
+    /// Computes the controls for one control period of `period` seconds from the targets and the
+    /// current joint angles. `speed_scale` scales the speed limit (domain randomization).
+    pub fn control(
+        &mut self,
+        spec: &ServoSpec,
+        targets: &[f64],
+        q: impl Iterator<Item = f64>,
+        period: f64,
+        speed_scale: f64,
+        ctrl: &mut [f64],
+    ) {
+        match *spec {
+            ServoSpec::Position {
+                max_speed,
+                deadband,
+            } => {
+                let step = max_speed * speed_scale * period;
+                for (i, &target) in targets.iter().enumerate() {
+                    let sp = &mut self.setpoint[i];
+                    let err = target - *sp;
+                    if err.abs() > deadband {
+                        *sp += err.clamp(-step, step);
+                    }
+                    ctrl[i] = *sp;
+                }
+            }
+            ServoSpec::VelocityLoop { gain, max_speed } => {
+                let vmax = max_speed * speed_scale;
+                for ((i, &target), qi) in targets.iter().enumerate().zip(q) {
+                    ctrl[i] = (gain * (target - qi)).clamp(-vmax, vmax);
+                    self.setpoint[i] = target;
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn position_servo_slews_at_max_speed_and_respects_deadband() {
+        let spec = ServoSpec::Position {
+            max_speed: 5.0,
+            deadband: 0.01,
+        };
+        let mut s = ServoState::default();
+        s.reset([0.0, 0.0].into_iter());
+        let mut ctrl = [0.0; 2];
+        s.control(
+            &spec,
+            &[1.0, 0.005],
+            [0.0, 0.0].into_iter(),
+            0.01,
+            1.0,
+            &mut ctrl,
+        );
+        assert!((ctrl[0] - 0.05).abs() < 1e-12, "5 rad/s × 10 ms");
+        assert_eq!(ctrl[1], 0.0, "inside the deadband");
+    }
+
+    #[test]
+    fn velocity_loop_clamps_speed() {
+        let spec = ServoSpec::VelocityLoop {
+            gain: 25.0,
+            max_speed: 6.14,
+        };
+        let mut s = ServoState::default();
+        s.reset([0.0, 0.0].into_iter());
+        let mut ctrl = [0.0; 2];
+        s.control(
+            &spec,
+            &[1.0, 0.1],
+            [0.0, 0.0].into_iter(),
+            0.02,
+            1.0,
+            &mut ctrl,
+        );
+        assert_eq!(ctrl, [6.14, 2.5]);
+    }
+}

@@ -1,0 +1,155 @@
+//! `tfswalk evaluate`: the paper's Table 11 protocol — N independent 20 s trials of one walk.
+
+use super::robot::load_robot;
+use super::util::{load_gait, write_atomic};
+use anyhow::{Context, Result};
+use clap::Args;
+use serde::Serialize;
+use sim::{Evaluator, ExperimentConfig, RunResult, Trajectory};
+use std::path::PathBuf;
+use std::sync::Arc;
+
+/// `tfswalk evaluate` flags.
+#[derive(Args)]
+pub struct EvaluateArgs {
+    /// A bundled robot (robonova) or a robot description .toml.
+    #[arg(long, default_value = "robonova")]
+    pub robot: String,
+    /// A gait file or preset (e.g. paper:robonova-cm-pso).
+    #[arg(long)]
+    pub gait: String,
+    /// Independent trials.
+    #[arg(long, default_value_t = 50)]
+    pub trials: usize,
+    /// Seed of the noise streams.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Worker threads (0 = one per core).
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+    /// Turn domain randomization on (friction, masses, servo strength/speed, latency, offsets,
+    /// backlash; default ranges in sim::noise).
+    #[arg(long)]
+    pub randomize: bool,
+    /// Print one JSON object on stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// Also write trials.csv and one trajectory CSV per trial into this directory.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// Statistics of a set of trials, in the layout of the paper's Table 11.
+#[derive(Debug, Clone, Serialize)]
+pub struct TrialStats {
+    /// Number of trials.
+    pub trials: usize,
+    /// Mean forward distance (m).
+    pub x_mean: f64,
+    /// Its standard deviation.
+    pub x_sd: f64,
+    /// Mean |lateral deviation| (m).
+    pub y_abs_mean: f64,
+    /// Its standard deviation.
+    pub y_abs_sd: f64,
+    /// Mean time walked (s).
+    pub time_mean: f64,
+    /// Its standard deviation.
+    pub time_sd: f64,
+    /// Trials that fell (settling included).
+    pub falls: usize,
+    /// Mean eq. 9 fitness.
+    pub fitness_mean: f64,
+}
+
+fn mean_sd(v: impl Iterator<Item = f64> + Clone) -> (f64, f64) {
+    let n = v.clone().count().max(1) as f64;
+    let m = v.clone().sum::<f64>() / n;
+    let var = v.map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
+    (m, var.sqrt())
+}
+
+impl TrialStats {
+    /// Statistics of `runs`.
+    pub fn of(runs: &[RunResult]) -> TrialStats {
+        let (x_mean, x_sd) = mean_sd(runs.iter().map(|r| r.x));
+        let (y_abs_mean, y_abs_sd) = mean_sd(runs.iter().map(|r| r.y.abs()));
+        let (time_mean, time_sd) = mean_sd(runs.iter().map(|r| r.time));
+        TrialStats {
+            trials: runs.len(),
+            x_mean,
+            x_sd,
+            y_abs_mean,
+            y_abs_sd,
+            time_mean,
+            time_sd,
+            falls: runs.iter().filter(|r| r.fell || r.unstable).count(),
+            fitness_mean: runs.iter().map(|r| r.fitness).sum::<f64>() / runs.len().max(1) as f64,
+        }
+    }
+}
+
+/// Per-trial CSV.
+pub fn trials_csv(runs: &[RunResult]) -> String {
+    let mut s = String::from("trial,x,y,time,fell,unstable,stayed,diverged,punishment,fitness\n");
+    for (i, r) in runs.iter().enumerate() {
+        s += &format!(
+            "{i},{:.6},{:.6},{:.3},{},{},{},{},{},{:.6}\n",
+            r.x, r.y, r.time, r.fell, r.unstable, r.stayed, r.diverged, r.punishment, r.fitness
+        );
+    }
+    s
+}
+
+/// Runs the trials and returns results with trajectories.
+pub fn run_trials(a: &EvaluateArgs) -> Result<(Vec<(RunResult, Trajectory)>, String)> {
+    anyhow::ensure!(a.trials > 0, "--trials must be at least 1");
+    let robot = Arc::new(load_robot(&a.robot)?);
+    let gait = load_gait(&a.gait)?.gait();
+    let config = ExperimentConfig {
+        randomization: a.randomize.then(Default::default),
+        ..ExperimentConfig::default()
+    };
+    let ev = Evaluator::new(robot.clone(), config, a.threads);
+    Ok((
+        ev.trials(&gait, a.trials, a.seed, 0),
+        robot.name().to_string(),
+    ))
+}
+
+/// Writes trials.csv and trajectories into `dir`.
+pub fn write_outputs(dir: &std::path::Path, results: &[(RunResult, Trajectory)]) -> Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let runs: Vec<RunResult> = results.iter().map(|r| r.0).collect();
+    write_atomic(&dir.join("trials.csv"), &trials_csv(&runs))?;
+    let tdir = dir.join("trajectories");
+    std::fs::create_dir_all(&tdir).with_context(|| format!("cannot create {}", tdir.display()))?;
+    for (i, (_, t)) in results.iter().enumerate() {
+        write_atomic(&tdir.join(format!("trial_{i:03}.csv")), &t.to_csv())?;
+    }
+    Ok(())
+}
+
+/// Runs `tfswalk evaluate`.
+pub fn run(a: EvaluateArgs) -> Result<()> {
+    let (results, robot) = run_trials(&a)?;
+    let runs: Vec<RunResult> = results.iter().map(|r| r.0).collect();
+    let s = TrialStats::of(&runs);
+    if let Some(dir) = &a.out {
+        write_outputs(dir, &results)?;
+    }
+    if a.json {
+        println!("{}", serde_json::to_string(&s)?);
+    } else {
+        println!(
+            "{} on {}: {} trials of 20 s (seed {})",
+            a.gait, robot, s.trials, a.seed
+        );
+        println!("  x distance   {:7.3} ± {:.3} m", s.x_mean, s.x_sd);
+        println!("  |y| deviation{:7.3} ± {:.3} m", s.y_abs_mean, s.y_abs_sd);
+        println!("  time walked  {:7.2} ± {:.2} s", s.time_mean, s.time_sd);
+        println!("  falls        {} / {}", s.falls, s.trials);
+        println!("  mean fitness {:7.3}", s.fitness_mean);
+    }
+    Ok(())
+}

@@ -1,0 +1,384 @@
+//! `tfswalk optimize`: the walk optimization (the README's main job).
+//!
+//! DIR receives `config.json` (the exact configuration), `checkpoint.json` (after every
+//! generation, written atomically), `history.csv` (best-so-far per generation), `best_gait.json`
+//! (the best walk, with its provenance) and `summary.json`. `--resume` continues a run in DIR
+//! bit-identically; Ctrl-C stops after the generation in flight with the checkpoint written.
+
+use super::robot::load_robot;
+use super::util::write_atomic;
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use gait::{GaitFile, Model, Params};
+use indicatif::{ProgressBar, ProgressStyle};
+use optim::runner::CheckpointObserver;
+use optim::{
+    Algo, AnyOptimizer, Bounds, Checkpoint, Ga, GaConfig, Observer, Optimizer, Pso, PsoConfig,
+    RunState, Runner, StopReason,
+};
+use serde_json::json;
+use sim::{Evaluator, ExperimentConfig};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+/// `tfswalk optimize` flags.
+#[derive(Args, Clone)]
+pub struct OptimizeArgs {
+    /// A bundled robot (robonova) or a robot description .toml.
+    #[arg(long, default_value = "robonova")]
+    pub robot: String,
+    /// Walking model: sm, am or cm.
+    #[arg(long, default_value = "am")]
+    pub model: Model,
+    /// Optimizer: pso (paper Table 2; Table 8 on table9 robots), ga (Table 3) or cmaes.
+    #[arg(long, default_value = "pso")]
+    pub algo: Algo,
+    /// Evaluation budget (whole generations; the paper used 1500).
+    #[arg(long, default_value_t = 1500)]
+    pub evals: usize,
+    /// Runs averaged per evaluation (each with its own noise).
+    #[arg(long, default_value_t = 3)]
+    pub runs: usize,
+    /// Seed of the optimizer and of every noise stream.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Worker threads (0 = one per core).
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+    /// Output directory (default runs/<robot>-<model>-<algo>-s<seed>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Continue the run saved in the output directory.
+    #[arg(long)]
+    pub resume: bool,
+    /// Print a final JSON summary on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The configuration stored with a run (compared on resume).
+fn config_json(a: &OptimizeArgs, robot: &sim::Robot, exp: &ExperimentConfig) -> serde_json::Value {
+    json!({
+        "robot": a.robot,
+        "robot_name": robot.name(),
+        "model": a.model.name(),
+        "algo": a.algo.name(),
+        "evals": a.evals,
+        "runs": a.runs,
+        "seed": a.seed,
+        "search_space": robot.space,
+        "experiment": exp,
+    })
+}
+
+fn fresh_optimizer(algo: Algo, bounds: Bounds, seed: u64, table9: bool) -> AnyOptimizer {
+    match algo {
+        Algo::Pso => AnyOptimizer::Pso(Pso::new(
+            if table9 {
+                PsoConfig::table8()
+            } else {
+                PsoConfig::table2()
+            },
+            bounds,
+            seed,
+        )),
+        Algo::Ga => AnyOptimizer::Ga(Ga::new(GaConfig::table3(), bounds, seed)),
+        Algo::Cmaes => AnyOptimizer::new(Algo::Cmaes, bounds, seed),
+    }
+}
+
+/// Writes history.csv and best_gait.json after every generation.
+struct Outputs {
+    dir: PathBuf,
+    model: Model,
+    provenance: serde_json::Value,
+    space: String,
+}
+
+impl Outputs {
+    fn best_gait(&self, best: &[f64]) -> GaitFile {
+        let mut g = GaitFile::new(self.model, Params::from_vector(self.model, best));
+        g.space = gait::SearchSpace::named(&self.space).map(|s| s.name);
+        g.provenance = Some(self.provenance.clone());
+        g
+    }
+}
+
+impl Observer for Outputs {
+    fn on_generation(
+        &mut self,
+        optimizer: &AnyOptimizer,
+        state: &RunState,
+        _batch: &[Vec<f64>],
+        _fitness: &[f64],
+    ) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+        let mut csv =
+            String::from("generation,evaluations,best_fitness,generation_best,generation_mean");
+        for p in self.model.params() {
+            csv += &format!(",{}", p.name());
+        }
+        csv.push('\n');
+        for h in &state.history {
+            csv += &format!(
+                "{},{},{},{},{}",
+                h.generation, h.evaluations, h.best_fitness, h.generation_best, h.generation_mean
+            );
+            for v in &h.best {
+                csv += &format!(",{v}");
+            }
+            csv.push('\n');
+        }
+        write_atomic(&self.dir.join("history.csv"), &csv)?;
+        if let Some((best, _)) = optimizer.best() {
+            self.best_gait(best)
+                .save(&self.dir.join("best_gait.json"))?;
+        }
+        Ok(())
+    }
+}
+
+/// Progress: a bar on a terminal, one log line per generation otherwise.
+struct Progress {
+    bar: Option<ProgressBar>,
+    budget: usize,
+    started: Instant,
+    start_evals: usize,
+}
+
+impl Observer for Progress {
+    fn on_generation(
+        &mut self,
+        optimizer: &AnyOptimizer,
+        state: &RunState,
+        _batch: &[Vec<f64>],
+        _fitness: &[f64],
+    ) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+        let best = optimizer.best().map_or(f64::NAN, |b| b.1);
+        let secs = self.started.elapsed().as_secs_f64();
+        let rate = (state.evaluations - self.start_evals) as f64 / secs.max(1e-9);
+        match &self.bar {
+            Some(bar) => {
+                bar.set_position(state.evaluations.min(self.budget) as u64);
+                bar.set_message(format!("best {best:.3}, {rate:.1} evals/s"));
+            }
+            None => eprintln!(
+                "generation {:4}  evaluations {:5}/{}  best {best:.3}  {rate:.1} evals/s  eta {:.0} s",
+                state.generations,
+                state.evaluations,
+                self.budget,
+                (self.budget.saturating_sub(state.evaluations)) as f64 / rate.max(1e-9)
+            ),
+        }
+        Ok(())
+    }
+}
+
+/// The result of an optimization.
+pub struct Outcome {
+    /// Best fitness.
+    pub best_fitness: f64,
+    /// Evaluations spent.
+    pub evaluations: usize,
+    /// Where the best walk is.
+    pub best_gait_file: PathBuf,
+    /// Wall seconds.
+    pub seconds: f64,
+    /// Interrupted by Ctrl-C.
+    pub interrupted: bool,
+}
+
+fn commit() -> String {
+    option_env!("TFSWALK_COMMIT")
+        .unwrap_or("unknown")
+        .to_string()
+}
+
+/// Runs an optimization with `stop` as its interrupt flag.
+pub fn optimize(a: &OptimizeArgs, stop: &AtomicBool) -> Result<Outcome> {
+    anyhow::ensure!(a.evals > 0, "--evals must be at least 1");
+    anyhow::ensure!(a.runs > 0, "--runs must be at least 1");
+    let robot = Arc::new(load_robot(&a.robot)?);
+    let dir = a.out.clone().unwrap_or_else(|| {
+        PathBuf::from(format!(
+            "runs/{}-{}-{}-s{}",
+            robot.name(),
+            a.model.name(),
+            a.algo.name(),
+            a.seed
+        ))
+    });
+    let ck_path = dir.join("checkpoint.json");
+    let exp = ExperimentConfig {
+        runs: a.runs,
+        ..ExperimentConfig::default()
+    };
+    let config = config_json(a, &robot, &exp);
+    let (mut opt, mut state) = if a.resume {
+        if !ck_path.exists() {
+            bail!(
+                "--resume: no checkpoint in {} (start a run there first)",
+                dir.display()
+            );
+        }
+        let ck = Checkpoint::load(&ck_path)?;
+        let mut saved = ck.config.clone();
+        let mut now = config.clone();
+        // The budget may be extended on resume; everything else must match.
+        saved["evals"] = json!(null);
+        now["evals"] = json!(null);
+        if saved != now {
+            bail!(
+                "--resume: the checkpoint in {} was made with a different configuration \
+                 (robot, model, algo, runs, seed or protocol); see its config.json",
+                dir.display()
+            );
+        }
+        (ck.optimizer, ck.state)
+    } else {
+        if ck_path.exists() || dir.join("best_gait.json").exists() {
+            bail!(
+                "{} already holds a run: pass --resume to continue it, or choose another --out",
+                dir.display()
+            );
+        }
+        std::fs::create_dir_all(&dir)
+            .with_context(|| format!("cannot create output directory {}", dir.display()))?;
+        let (lo, hi) = robot.space.limits(a.model);
+        let bounds = Bounds::new(lo, hi).context("search space")?;
+        (
+            fresh_optimizer(a.algo, bounds, a.seed, robot.space.name == "table9"),
+            RunState::default(),
+        )
+    };
+    write_atomic(
+        &dir.join("config.json"),
+        &serde_json::to_string_pretty(&config)?,
+    )?;
+    let evaluator = Evaluator::new(robot.clone(), exp, a.threads);
+    let provenance = json!({
+        "command": format!(
+            "tfswalk optimize --robot {} --model {} --algo {} --evals {} --runs {} --seed {}",
+            a.robot, a.model.name(), a.algo.name(), a.evals, a.runs, a.seed
+        ),
+        "seed": a.seed,
+        "commit": commit(),
+    });
+    let mut outputs = Outputs {
+        dir: dir.clone(),
+        model: a.model,
+        provenance,
+        space: robot.space.name.clone(),
+    };
+    let mut checkpoint = CheckpointObserver {
+        path: ck_path,
+        config,
+    };
+    let bar = std::io::stderr().is_terminal().then(|| {
+        let b = ProgressBar::new(a.evals as u64);
+        b.set_style(
+            ProgressStyle::with_template(
+                "{elapsed_precise} [{bar:30}] {pos}/{len} evals  {msg}  eta {eta}",
+            )
+            .expect("a valid template"),
+        );
+        b.set_position(state.evaluations as u64);
+        b
+    });
+    let mut progress = Progress {
+        bar,
+        budget: a.evals,
+        started: Instant::now(),
+        start_evals: state.evaluations,
+    };
+    let model = a.model;
+    let seed = a.seed;
+    let started = Instant::now();
+    let mut index = state.evaluations as u64;
+    let reason = Runner { budget: a.evals }
+        .run(
+            &mut opt,
+            &mut state,
+            |batch| {
+                let gaits: Vec<gait::Gait> = batch
+                    .iter()
+                    .map(|x| gait::Gait::new(model, Params::from_vector(model, x)))
+                    .collect();
+                let evs = evaluator.evaluate_batch(&gaits, seed, index);
+                index += batch.len() as u64;
+                evs.iter().map(|e| e.fitness).collect()
+            },
+            &mut [&mut checkpoint, &mut outputs, &mut progress],
+            stop,
+        )
+        .map_err(|e| anyhow::anyhow!("{e}"))?;
+    if let Some(b) = &progress.bar {
+        b.finish();
+    }
+    let (best, best_fitness) = opt
+        .best()
+        .map(|(x, f)| (x.to_vec(), f))
+        .context("no evaluation was made")?;
+    let best_gait_file = dir.join("best_gait.json");
+    outputs.best_gait(&best).save(&best_gait_file)?;
+    let seconds = started.elapsed().as_secs_f64();
+    let interrupted = reason == StopReason::Interrupted;
+    write_atomic(
+        &dir.join("summary.json"),
+        &serde_json::to_string_pretty(&json!({
+            "best_fitness": best_fitness,
+            "evaluations": state.evaluations,
+            "generations": state.generations,
+            "best": best,
+            "seconds_this_session": seconds,
+            "interrupted": interrupted,
+        }))?,
+    )?;
+    Ok(Outcome {
+        best_fitness,
+        evaluations: state.evaluations,
+        best_gait_file,
+        seconds,
+        interrupted,
+    })
+}
+
+/// Runs `tfswalk optimize`.
+pub fn run(a: OptimizeArgs) -> Result<()> {
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let stop = stop.clone();
+        let _ = ctrlc::set_handler(move || {
+            eprintln!("\ninterrupt: stopping after the generation in flight (checkpoint kept)");
+            stop.store(true, Ordering::SeqCst);
+        });
+    }
+    let o = optimize(&a, &stop)?;
+    if a.json {
+        println!(
+            "{}",
+            json!({
+                "best_fitness": o.best_fitness,
+                "evaluations": o.evaluations,
+                "best_gait_file": o.best_gait_file,
+                "seconds": o.seconds,
+                "interrupted": o.interrupted,
+            })
+        );
+    } else {
+        println!(
+            "{} after {} evaluations ({:.1} s): best fitness {:.3}; best walk in {}",
+            if o.interrupted { "interrupted" } else { "done" },
+            o.evaluations,
+            o.seconds,
+            o.best_fitness,
+            o.best_gait_file.display()
+        );
+        if o.interrupted {
+            println!("resume with the same flags plus --resume");
+        }
+    }
+    Ok(())
+}
