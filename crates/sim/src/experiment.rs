@@ -310,11 +310,10 @@ pub fn run_once<M: mujoco_rs::wrappers::mj_model::traits::ModelType>(
             &targets
         };
         let qpos = data.qpos();
-        let q: Vec<f64> = robot.actuated.iter().map(|a| qpos[a.qpos]).collect();
         servo.control(
             &robot.spec.servo,
             applied,
-            q.into_iter(),
+            robot.actuated.iter().map(|a| qpos[a.qpos]),
             period,
             speed_scale,
             &mut ctrl,

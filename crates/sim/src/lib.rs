@@ -10,6 +10,7 @@
 //! * [`stand`] — holding the initial posture (the `stand` command).
 
 pub mod batch;
+pub mod bench;
 pub mod experiment;
 pub mod noise;
 pub mod robot;

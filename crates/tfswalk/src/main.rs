@@ -31,6 +31,9 @@ enum Command {
     /// Optimize a walk (the main job): PSO, GA or CMA-ES over the robot's search space, with
     /// checkpoints every generation and --resume.
     Optimize(cmd::optimize::OptimizeArgs),
+    /// Measure simulation throughput: bare mj_step against the full evaluator, and evaluations
+    /// per second with 1 and all threads.
+    Bench(cmd::bench::BenchArgs),
 }
 
 fn main() -> ExitCode {
@@ -49,6 +52,7 @@ fn main() -> ExitCode {
         Command::Stand(a) => cmd::robot::stand(a),
         Command::Evaluate(a) => cmd::evaluate::run(a),
         Command::Optimize(a) => cmd::optimize::run(a),
+        Command::Bench(a) => cmd::bench::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

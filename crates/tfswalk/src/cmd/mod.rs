@@ -1,4 +1,5 @@
 //! One module per subcommand, plus the helpers they share.
+pub mod bench;
 pub mod evaluate;
 pub mod gait;
 pub mod optim;
