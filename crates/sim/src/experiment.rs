@@ -332,13 +332,15 @@ pub fn run_once<M: mujoco_rs::wrappers::mj_model::traits::ModelType>(
         }
         data.ctrl_mut().copy_from_slice(&ctrl);
         // Random pushes while walking.
-        if walking && push_left == 0 && noise.push_rate > 0.0 {
-            if rng.random::<f64>() < noise.push_rate * period {
-                let dir = rng.random::<f64>() * 2.0 * PI;
-                let f = noise.push_force * weight * rng.random::<f64>();
-                push = [f * dir.cos(), f * dir.sin(), 0.0];
-                push_left = (noise.push_duration / period).round().max(1.0) as usize;
-            }
+        if walking
+            && push_left == 0
+            && noise.push_rate > 0.0
+            && rng.random::<f64>() < noise.push_rate * period
+        {
+            let dir = rng.random::<f64>() * 2.0 * PI;
+            let f = noise.push_force * weight * rng.random::<f64>();
+            push = [f * dir.cos(), f * dir.sin(), 0.0];
+            push_left = (noise.push_duration / period).round().max(1.0) as usize;
         }
         {
             let xfrc = &mut data.xfrc_applied_mut()[torso];

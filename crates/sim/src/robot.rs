@@ -260,7 +260,7 @@ impl Robot {
                     names(&model, MjtObjBase::mjOBJ_BODY, nbody),
                 )
             })?;
-        if !(spec.control_period > 0.0) {
+        if spec.control_period.is_nan() || spec.control_period <= 0.0 {
             return Err(invalid(
                 "control_period",
                 format!("must be positive, got {}", spec.control_period),
@@ -282,7 +282,7 @@ impl Robot {
                     let p = gait::Param::from_name(k).ok_or_else(|| {
                         invalid(&format!("search_space.{k}"), "unknown parameter".into())
                     })?;
-                    if !(lo <= hi) {
+                    if lo.is_nan() || hi.is_nan() || lo > hi {
                         return Err(invalid(
                             &format!("search_space.{k}"),
                             format!("[{lo}, {hi}] is empty"),
