@@ -102,10 +102,13 @@ fn show(arg: &str) -> Result<()> {
                 .map_or("unchanged".into(), |t| format!("{t} s"))
         );
     }
-    for space in space
-        .into_iter()
-        .chain([SearchSpace::table1(), SearchSpace::table9()])
-    {
+    let mut spaces: Vec<SearchSpace> = space.into_iter().collect();
+    for s in [SearchSpace::table1(), SearchSpace::table9()] {
+        if !spaces.iter().any(|x| x.name == s.name) {
+            spaces.push(s);
+        }
+    }
+    for space in spaces {
         match space.validate_params(file.model, &file.params) {
             Ok(()) => println!("bounds check ({}): ok", space.name),
             Err(e) => println!("bounds check ({}): {e}", space.name),
