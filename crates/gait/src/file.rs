@@ -83,12 +83,7 @@ impl Transfer {
 
     /// The parameters after the adjustment.
     pub fn apply(&self, p: &Params) -> Params {
-        let mut out = *p;
-        for param in crate::model::ALL_PARAMS {
-            if param.is_amplitude() {
-                out.set(param, p.get(param) * self.amplitude_scale);
-            }
-        }
+        let mut out = p.scale_amplitudes(self.amplitude_scale);
         if let Some(t) = self.period {
             out.set(Param::T, t);
         }

@@ -179,6 +179,18 @@ impl Params {
     pub fn set(&mut self, p: Param, v: f64) {
         self.values[p as usize] = v;
     }
+
+    /// A copy with every amplitude (A, B, C, D+, D−, E) multiplied by `factor`; offsets, τ and T
+    /// unchanged. Factor 0 gives the walk's initial posture, held still.
+    pub fn scale_amplitudes(&self, factor: f64) -> Params {
+        let mut out = *self;
+        for p in ALL_PARAMS {
+            if p.is_amplitude() {
+                out.set(p, self.get(p) * factor);
+            }
+        }
+        out
+    }
 }
 
 #[cfg(test)]

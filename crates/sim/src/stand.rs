@@ -34,20 +34,7 @@ pub struct StandReport {
 pub fn stand(robot: &Robot, gait: &Gait, seconds: f64, noise: bool, seed: u64) -> StandReport {
     let mut g = *gait;
     // Zero amplitudes: the walk's initial posture, held.
-    g.params = gait::Params::from_vector(
-        g.model,
-        &g.model
-            .params()
-            .iter()
-            .map(|p| {
-                if p.is_amplitude() {
-                    0.0
-                } else {
-                    gait.params.get(*p)
-                }
-            })
-            .collect::<Vec<_>>(),
-    );
+    g.params = gait.params.scale_amplitudes(0.0);
     let settle = 1.5f64.min(seconds);
     let cfg = ExperimentConfig {
         settle_s: settle,

@@ -27,11 +27,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
     anyhow::ensure!(a.batch > 0, "--batch must be at least 1");
     let robot = Arc::new(load_robot(&a.robot)?);
     let mut g = super::util::load_gait(super::robot::default_gait(&robot))?.gait();
-    for p in g.model.params() {
-        if p.is_amplitude() {
-            g.params.set(*p, 0.0);
-        }
-    }
+    g.params = g.params.scale_amplitudes(0.0);
     // Warm up caches and the allocator.
     sim::bench::bare_step_rate(&robot, &g, 2.0);
     let bare = sim::bench::bare_step_rate(&robot, &g, 60.0);
