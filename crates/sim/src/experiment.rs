@@ -219,6 +219,38 @@ impl DrDraw {
     }
 }
 
+/// Control latency of a whole number of periods: [`Delay::push`] returns the targets pushed
+/// `periods` calls earlier (the oldest ones until the queue has filled). Buffers are recycled, so
+/// it allocates nothing once full.
+struct Delay {
+    periods: usize,
+    queue: VecDeque<Vec<f64>>,
+}
+
+impl Delay {
+    fn new(periods: usize) -> Delay {
+        Delay {
+            periods,
+            queue: VecDeque::with_capacity(periods + 1),
+        }
+    }
+
+    fn push<'a>(&'a mut self, targets: &'a [f64]) -> &'a [f64] {
+        if self.periods == 0 {
+            return targets;
+        }
+        let mut buf = if self.queue.len() > self.periods {
+            self.queue.pop_front().expect("non-empty")
+        } else {
+            Vec::with_capacity(targets.len())
+        };
+        buf.clear();
+        buf.extend_from_slice(targets);
+        self.queue.push_back(buf);
+        self.queue.front().expect("non-empty")
+    }
+}
+
 /// Runs one experiment on `data` (which belongs to the robot's model or a randomized copy).
 #[allow(clippy::too_many_arguments)]
 pub fn run_once<M: mujoco_rs::wrappers::mj_model::traits::ModelType>(
@@ -248,7 +280,7 @@ pub fn run_once<M: mujoco_rs::wrappers::mj_model::traits::ModelType>(
     let mut ctrl = vec![0.0; nu];
     let latency = dr.map_or(0, |d| d.latency);
     let speed_scale = dr.map_or(1.0, |d| d.speed);
-    let mut delay: VecDeque<Vec<f64>> = VecDeque::with_capacity(latency + 1);
+    let mut delay = Delay::new(latency);
     let actuator_noise = Normal::new(0.0, noise.actuator_sd.max(0.0)).expect("finite sd");
     let weight = robot.mass() * 9.81;
     let mut push_left = 0usize;
@@ -300,15 +332,7 @@ pub fn run_once<M: mujoco_rs::wrappers::mj_model::traits::ModelType>(
             }
             targets[i] = v.clamp(a.range.0, a.range.1);
         }
-        let applied: &[f64] = if latency > 0 {
-            delay.push_back(targets.clone());
-            if delay.len() > latency {
-                delay.pop_front();
-            }
-            delay.front().expect("non-empty")
-        } else {
-            &targets
-        };
+        let applied = delay.push(&targets);
         let qpos = data.qpos();
         servo.control(
             &robot.spec.servo,
@@ -413,4 +437,18 @@ pub fn run_once<M: mujoco_rs::wrappers::mj_model::traits::ModelType>(
     };
     result.fitness = result.x - result.y.abs() + 0.1 * result.time - result.punishment;
     result
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Delay;
+
+    #[test]
+    fn delay_returns_the_targets_of_n_periods_ago() {
+        let mut d = Delay::new(2);
+        let got: Vec<f64> = (0..6).map(|i| d.push(&[i as f64])[0]).collect();
+        assert_eq!(got, [0.0, 0.0, 0.0, 1.0, 2.0, 3.0]);
+        let mut none = Delay::new(0);
+        assert_eq!(none.push(&[7.0]), &[7.0]);
+    }
 }
