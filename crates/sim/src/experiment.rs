@@ -345,11 +345,12 @@ pub fn run_once<M: mujoco_rs::wrappers::mj_model::traits::ModelType>(
         if let Some(d) = dr
             && let crate::servo::ServoSpec::Position { .. } = robot.spec.servo
         {
-            // Backlash: the output lags the setpoint by up to half the dead zone.
+            // Backlash: while the setpoint is within the joint's dead zone of its angle, the servo
+            // exerts no correction (the command is the joint's own angle).
+            let qpos = data.qpos();
             for i in 0..nu {
-                let qi = data.qpos()[robot.actuated[i].qpos];
-                let gap = ctrl[i] - qi;
-                if gap.abs() < d.backlash[i] {
+                let qi = qpos[robot.actuated[i].qpos];
+                if (ctrl[i] - qi).abs() < d.backlash[i] {
                     ctrl[i] = qi;
                 }
             }
