@@ -14,12 +14,12 @@ use std::time::Instant;
 pub fn bare_step_rate(robot: &Robot, gait: &Gait, sim_seconds: f64) -> f64 {
     let mut data = MjData::new(&robot.model);
     robot.place(&mut data, 0.0, 0.0, 0.0);
-    let mut ctrl: Vec<f64> = robot.actuated.iter().map(|a| a.rest).collect();
-    let posture = gait.initial_posture();
-    for (j, (idx, sign)) in robot.gait_map.iter().enumerate() {
-        ctrl[*idx] = sign * posture[j];
+    let mut ctrl = vec![0.0; robot.actuated.len()];
+    robot.model_targets(&gait.initial_posture(), &mut ctrl);
+    let data_ctrl = data.ctrl_mut();
+    for (a, c) in robot.actuated.iter().zip(&ctrl) {
+        data_ctrl[a.actuator] = *c;
     }
-    data.ctrl_mut().copy_from_slice(&ctrl);
     let dt = robot.model.opt().timestep;
     let steps = (sim_seconds / dt) as usize;
     let t0 = Instant::now();

@@ -316,12 +316,7 @@ pub fn run_once<M: mujoco_rs::wrappers::mj_model::traits::ModelType>(
             }
         }
         let cmd = gait.command(&rest_gait, t);
-        for (i, a) in robot.actuated.iter().enumerate() {
-            targets[i] = a.rest;
-        }
-        for (j, (idx, sign)) in robot.gait_map.iter().enumerate() {
-            targets[*idx] = sign * cmd[j];
-        }
+        robot.model_targets(&cmd, &mut targets);
         for (i, a) in robot.actuated.iter().enumerate() {
             let mut v = targets[i];
             if let Some(d) = dr {
@@ -355,7 +350,10 @@ pub fn run_once<M: mujoco_rs::wrappers::mj_model::traits::ModelType>(
                 }
             }
         }
-        data.ctrl_mut().copy_from_slice(&ctrl);
+        let data_ctrl = data.ctrl_mut();
+        for (a, c) in robot.actuated.iter().zip(&ctrl) {
+            data_ctrl[a.actuator] = *c;
+        }
         // Random pushes while walking.
         if walking
             && push_left == 0
@@ -389,11 +387,7 @@ pub fn run_once<M: mujoco_rs::wrappers::mj_model::traits::ModelType>(
             log.t.push(t + period);
             log.torso
                 .push([p[0], p[1], p[2], quat[0], quat[1], quat[2], quat[3]]);
-            let qpos = data.qpos();
-            log.joints.push(std::array::from_fn(|j| {
-                let (idx, sign) = robot.gait_map[j];
-                sign * qpos[robot.actuated[idx].qpos]
-            }));
+            log.joints.push(robot.gait_angles(data.qpos()));
         }
         if diverged {
             tracing::warn!(

@@ -75,6 +75,33 @@ pub struct JointSpec {
     /// +1 or −1: the model joint's angle is sign × the gait's angle (gait conventions: see `gait`).
     #[serde(default = "one")]
     pub sign: f64,
+    /// The model angle (rad) where the gait's angle is zero: model = sign × gait + offset (e.g. a
+    /// SimSpark Nao's arms point forward at zero, so its shoulders swing about +π/2).
+    #[serde(default)]
+    pub offset: f64,
+}
+
+/// How one gait joint drives its model joint: model angle = `sign` × gait angle + `offset`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GaitLink {
+    /// Index into [`Robot::actuated`].
+    pub index: usize,
+    /// +1 or −1.
+    pub sign: f64,
+    /// Model angle at gait angle zero (rad).
+    pub offset: f64,
+}
+
+impl GaitLink {
+    /// The model joint's angle for a gait angle.
+    pub fn to_model(&self, gait_angle: f64) -> f64 {
+        self.sign * gait_angle + self.offset
+    }
+
+    /// The gait angle of a model joint's angle.
+    pub fn to_gait(&self, model_angle: f64) -> f64 {
+        self.sign * (model_angle - self.offset)
+    }
 }
 
 fn one() -> f64 {
@@ -130,6 +157,9 @@ pub struct RobotSpec {
     /// Rest angles (rad) by model joint name; others rest at 0.
     #[serde(default)]
     pub rest: BTreeMap<String, f64>,
+    /// The gait (preset name or file) commands use when none is given.
+    #[serde(default)]
+    pub default_gait: Option<String>,
 }
 
 /// One actuated joint of the compiled model.
@@ -147,6 +177,9 @@ pub struct Actuated {
     pub range: (f64, f64),
     /// Rest angle.
     pub rest: f64,
+    /// The name a protocol knows it by: the actuator's name less the servo's position suffix
+    /// (`lle1` for the league's `lle1_pos`), else the actuator's name.
+    pub effector: String,
 }
 
 /// A loaded robot: its compiled model and every index the simulation needs.
@@ -161,8 +194,8 @@ pub struct Robot {
     pub root_qpos: Option<usize>,
     /// Every actuated joint, in actuator order.
     pub actuated: Vec<Actuated>,
-    /// For each gait joint: index into `actuated` and sign.
-    pub gait_map: [(usize, f64); NUM_GAIT_JOINTS],
+    /// For each gait joint (in [`GAIT_JOINTS`] order): its actuated joint, sign and offset.
+    pub gait_map: [GaitLink; NUM_GAIT_JOINTS],
     /// Simulation steps per control period.
     pub control_steps: usize,
     /// The default search space.
@@ -177,16 +210,113 @@ pub struct Bundled {
     pub name: &'static str,
     /// The description (TOML).
     pub toml: &'static str,
-    /// The MJCF.
-    pub mjcf: &'static str,
+    /// The MJCF, or None when the description's `model` names a league robot (`rcsssmj:T1`),
+    /// which is loaded from the installed `rcsssmj` package instead of being copied.
+    pub mjcf: Option<&'static str>,
 }
 
-/// The robots built by this project, embedded in the binary.
-pub const BUNDLED: &[Bundled] = &[Bundled {
-    name: "robonova",
-    toml: include_str!("../../../robots/robonova/robonova.toml"),
-    mjcf: include_str!("../../../robots/robonova/robonova.xml"),
-}];
+/// The bundled robots, embedded in the binary (T1 and K1 by reference to the league package).
+pub const BUNDLED: &[Bundled] = &[
+    Bundled {
+        name: "robonova",
+        toml: include_str!("../../../robots/robonova/robonova.toml"),
+        mjcf: Some(include_str!("../../../robots/robonova/robonova.xml")),
+    },
+    Bundled {
+        name: "nao",
+        toml: include_str!("../../../robots/nao/nao.toml"),
+        mjcf: Some(include_str!("../../../robots/nao/nao.xml")),
+    },
+    Bundled {
+        name: "t1",
+        toml: include_str!("../../../robots/t1/t1.toml"),
+        mjcf: None,
+    },
+    Bundled {
+        name: "k1",
+        toml: include_str!("../../../robots/k1/k1.toml"),
+        mjcf: None,
+    },
+];
+
+/// The prefix of a `model` field that names a robot of the league's `rcsssmj` package.
+pub const LEAGUE_PREFIX: &str = "rcsssmj:";
+
+/// The world the league server puts its robots in (rcsssmj 0.2.1's `world.xml` and server):
+/// timestep 0.005 s (the 20 ms cycle is 4 of them), MuJoCo's default Euler integrator and Newton
+/// solver, air density and viscosity, a flat pitch with MuJoCo's default friction.
+const LEAGUE_WORLD_OPTION: &str = r#"<option timestep="0.005" density="1.2" viscosity="0.00002"/>"#;
+const LEAGUE_FLOOR: &str = r#"<geom name="pitch" type="plane" size="32 24 40"/>"#;
+
+/// The `rcsssmj` package's robot folder: `$TFSWALK_RCSSSMJ` if set (the folder holding `T1/`,
+/// `K1/`), else the `rcsssmj/resources/robots` folder of the venv `$TFSWALK_VENV`, of `./.venv`
+/// or of this checkout's `.venv` (where `scripts/setup-rcss.sh` installs it).
+pub fn league_robots_dir() -> Result<PathBuf, String> {
+    if let Ok(dir) = std::env::var("TFSWALK_RCSSSMJ") {
+        return Ok(PathBuf::from(dir));
+    }
+    let mut venvs: Vec<PathBuf> = Vec::new();
+    if let Ok(v) = std::env::var("TFSWALK_VENV") {
+        venvs.push(v.into());
+    }
+    venvs.push(".venv".into());
+    venvs.push(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../.venv"));
+    for venv in &venvs {
+        let Ok(libs) = std::fs::read_dir(venv.join("lib")) else {
+            continue;
+        };
+        for lib in libs.flatten() {
+            let dir = lib.path().join("site-packages/rcsssmj/resources/robots");
+            if dir.is_dir() {
+                return Ok(dir);
+            }
+        }
+    }
+    Err(format!(
+        "the league package rcsssmj is not installed (looked in {}); run scripts/setup-rcss.sh, \
+         or set TFSWALK_VENV to a venv with rcsssmj==0.2.1, or TFSWALK_RCSSSMJ to its robots folder",
+        venvs
+            .iter()
+            .map(|v| v.display().to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
+    ))
+}
+
+/// Compiles a league robot (`T1`, `K1`) from the installed package into the league's world.
+fn load_league_model(robot: &str, origin: &str) -> Result<MjModel, RobotError> {
+    let dir = league_robots_dir().map_err(|msg| RobotError::Io {
+        path: origin.to_string(),
+        msg,
+    })?;
+    let path = dir.join(robot).join("robot.xml");
+    let text = std::fs::read_to_string(&path).map_err(|e| RobotError::Io {
+        path: path.display().to_string(),
+        msg: format!("{e} (field 'model' = {LEAGUE_PREFIX}{robot})"),
+    })?;
+    let xml = league_world(&text, &dir.join(robot)).ok_or_else(|| RobotError::Compile {
+        path: path.display().to_string(),
+        msg: "no <worldbody> element".into(),
+    })?;
+    MjModel::from_xml_string(&xml).map_err(|e| RobotError::Compile {
+        path: path.display().to_string(),
+        msg: e.to_string(),
+    })
+}
+
+/// The robot's XML with the league's world options and floor added and its mesh folder made
+/// absolute (a model compiled from a string has no folder of its own).
+fn league_world(robot_xml: &str, robot_dir: &Path) -> Option<String> {
+    let meshdir = robot_dir.join("meshes");
+    let mut xml = robot_xml.replace(
+        r#"meshdir="meshes/""#,
+        &format!(r#"meshdir="{}/""#, meshdir.display()),
+    );
+    let wb = xml.find("<worldbody>")?;
+    xml.insert_str(wb + "<worldbody>".len(), LEAGUE_FLOOR);
+    xml.insert_str(wb, LEAGUE_WORLD_OPTION);
+    Some(xml)
+}
 
 fn names(model: &MjModel, kind: MjtObjBase, n: usize) -> Vec<String> {
     (0..n)
@@ -199,10 +329,18 @@ impl Robot {
     pub fn load(name_or_path: &str) -> Result<Robot, RobotError> {
         if let Some(b) = BUNDLED.iter().find(|b| b.name == name_or_path) {
             let spec = parse_spec(b.toml, b.name)?;
-            let model = MjModel::from_xml_string(b.mjcf).map_err(|e| RobotError::Compile {
-                path: format!("{} (bundled)", b.name),
-                msg: e.to_string(),
-            })?;
+            let model = match b.mjcf {
+                Some(mjcf) => MjModel::from_xml_string(mjcf).map_err(|e| RobotError::Compile {
+                    path: format!("{} (bundled)", b.name),
+                    msg: e.to_string(),
+                })?,
+                None => load_league_model(
+                    spec.model
+                        .strip_prefix(LEAGUE_PREFIX)
+                        .unwrap_or(&spec.model),
+                    b.name,
+                )?,
+            };
             return Robot::build(spec, model, b.name);
         }
         let path = Path::new(name_or_path);
@@ -218,6 +356,10 @@ impl Robot {
             msg: e.to_string(),
         })?;
         let spec = parse_spec(&text, &path.display().to_string())?;
+        if let Some(league) = spec.model.strip_prefix(LEAGUE_PREFIX) {
+            let model = load_league_model(league, &path.display().to_string())?;
+            return Robot::build(spec, model, &path.display().to_string());
+        }
         let model_path: PathBuf = path.parent().unwrap_or(Path::new(".")).join(&spec.model);
         if !model_path.exists() {
             return Err(RobotError::Io {
@@ -232,7 +374,7 @@ impl Robot {
         Robot::build(spec, model, &path.display().to_string())
     }
 
-    fn build(spec: RobotSpec, model: MjModel, origin: &str) -> Result<Robot, RobotError> {
+    fn build(spec: RobotSpec, mut model: MjModel, origin: &str) -> Result<Robot, RobotError> {
         let path = origin.to_string();
         let invalid = |field: &str, msg: String| RobotError::Invalid {
             path: path.clone(),
@@ -304,7 +446,18 @@ impl Robot {
         let trnid = model.actuator_trnid();
         let jnt_range = model.jnt_range();
         let limited = model.jnt_limited();
+        spec.servo.check().map_err(|m| invalid("servo", m))?;
+        let (pos_suffix, vel_suffix) = match &spec.servo {
+            ServoSpec::Pd {
+                position_suffix,
+                velocity_suffix,
+                ..
+            } => (Some(position_suffix.clone()), Some(velocity_suffix.clone())),
+            _ => (None, None),
+        };
+        let actuator_names = names(&model, MjtObjBase::mjOBJ_ACTUATOR, nu);
         let mut actuated = Vec::with_capacity(nu);
+        let mut gains: Vec<(usize, usize, f64)> = Vec::new();
         for a in 0..nu {
             let j = trnid[a][0];
             if j < 0 || j as usize >= njnt {
@@ -318,6 +471,31 @@ impl Robot {
                 .id_to_name(MjtObjBase::mjOBJ_JOINT, j)
                 .unwrap_or("")
                 .to_string();
+            let aname = model
+                .id_to_name(MjtObjBase::mjOBJ_ACTUATOR, a)
+                .unwrap_or("")
+                .to_string();
+            let effector = match &pos_suffix {
+                Some(suffix) => {
+                    if vel_suffix
+                        .as_ref()
+                        .is_some_and(|v| aname.ends_with(v.as_str()))
+                    {
+                        let [_, kd] = spec.servo.pd_gains(&jname).expect("pd servo");
+                        gains.push((a, 2, kd));
+                        continue;
+                    }
+                    match aname.strip_suffix(suffix.as_str()) {
+                        Some(e) => {
+                            let [kp, _] = spec.servo.pd_gains(&jname).expect("pd servo");
+                            gains.push((a, 1, kp));
+                            e.to_string()
+                        }
+                        None => continue,
+                    }
+                }
+                None => aname.clone(),
+            };
             let range = if limited[j] {
                 (jnt_range[j][0], jnt_range[j][1])
             } else {
@@ -330,7 +508,42 @@ impl Robot {
                 qpos: qposadr[j] as usize,
                 dof: dofadr[j] as usize,
                 range,
+                effector,
             });
+        }
+        if let Some(suffix) = &pos_suffix
+            && actuated.is_empty()
+        {
+            return Err(invalid(
+                "servo.position_suffix",
+                format!(
+                    "no actuator name ends with '{suffix}' (actuators: {})",
+                    actuator_names.join(", ")
+                ),
+            ));
+        }
+        for name in spec.servo_gain_joints() {
+            if !actuated.iter().any(|a| a.joint == name) {
+                return Err(unknown(
+                    format!("servo.gains.{name}"),
+                    "actuated joint",
+                    &name,
+                    actuated.iter().map(|a| a.joint.clone()).collect(),
+                ));
+            }
+        }
+        // The league's PD: gain kp on the position actuator (bias −kp·q), kd on the velocity one
+        // (bias −kd·q̇); MuJoCo evaluates them at every physics step, as the server does.
+        // SAFETY: only gain values are written; sizes and addresses are untouched.
+        unsafe {
+            let gainprm = model.actuator_gainprm_mut();
+            for &(a, _, g) in &gains {
+                gainprm[a][0] = g;
+            }
+        }
+        let biasprm = model.actuator_biasprm_mut();
+        for &(a, k, g) in &gains {
+            biasprm[a][k] = -g;
         }
         let joint_names = || names(&model, MjtObjBase::mjOBJ_JOINT, njnt);
         for name in spec.rest.keys() {
@@ -354,7 +567,11 @@ impl Robot {
                 ));
             }
         }
-        let mut gait_map = [(0, 1.0); NUM_GAIT_JOINTS];
+        let mut gait_map = [GaitLink {
+            index: 0,
+            sign: 1.0,
+            offset: 0.0,
+        }; NUM_GAIT_JOINTS];
         for gj in GAIT_JOINTS {
             let field = format!("joints.{}", gj.name());
             let js = spec.joints.get(gj.name()).ok_or_else(|| {
@@ -379,9 +596,15 @@ impl Robot {
                     format!("must be 1 or -1, got {}", js.sign),
                 ));
             }
-            gait_map[gj.index()] = (idx, js.sign);
+            if !js.offset.is_finite() {
+                return Err(invalid(&format!("{field}.offset"), "must be finite".into()));
+            }
+            gait_map[gj.index()] = GaitLink {
+                index: idx,
+                sign: js.sign,
+                offset: js.offset,
+            };
         }
-        spec.servo.check().map_err(|m| invalid("servo", m))?;
         if !(spec.fall.min_up >= -1.0 && spec.fall.min_up <= 1.0) {
             return Err(invalid("fall.min_up", "must lie in [-1, 1]".into()));
         }
@@ -403,13 +626,30 @@ impl Robot {
         &self.spec.name
     }
 
-    /// The rest pose in gait-joint space (rest angle × sign).
+    /// The rest pose in gait-joint space.
     pub fn rest_gait(&self) -> JointTargets {
-        let mut r = [0.0; NUM_GAIT_JOINTS];
-        for (i, (idx, sign)) in self.gait_map.iter().enumerate() {
-            r[i] = self.actuated[*idx].rest * sign;
+        std::array::from_fn(|j| {
+            let link = self.gait_map[j];
+            link.to_gait(self.actuated[link.index].rest)
+        })
+    }
+
+    /// Model targets for every actuated joint: gait joints from `gait`, the others at rest.
+    pub fn model_targets(&self, gait: &JointTargets, out: &mut [f64]) {
+        for (o, a) in out.iter_mut().zip(&self.actuated) {
+            *o = a.rest;
         }
-        r
+        for (link, g) in self.gait_map.iter().zip(gait) {
+            out[link.index] = link.to_model(*g);
+        }
+    }
+
+    /// The gait joints' angles (gait conventions) read from a `qpos` vector.
+    pub fn gait_angles(&self, qpos: &[f64]) -> JointTargets {
+        std::array::from_fn(|j| {
+            let link = self.gait_map[j];
+            link.to_gait(qpos[self.actuated[link.index].qpos])
+        })
     }
 
     /// Total mass (kg).
@@ -429,9 +669,8 @@ impl Robot {
         let mut data = MjData::new(&self.model);
         self.place(&mut data, 0.0, 0.0, 0.0);
         data.forward();
-        let sizes = self.model.geom_size();
-        let types = self.model.geom_type();
-        let rbound = self.model.geom_rbound();
+        // Each geom's bounding box (centre and half-sizes in its own frame) projected on world z.
+        let aabb = self.model.geom_aabb();
         let xpos = data.geom_xpos();
         let xmat = data.geom_xmat();
         let bodies = self.model.geom_bodyid();
@@ -440,21 +679,11 @@ impl Robot {
             if bodies[g] == 0 {
                 continue;
             }
-            let half = match types[g] {
-                MjtGeomBase::mjGEOM_BOX => {
-                    let m = &xmat[g];
-                    (0..3).map(|k| (m[6 + k] * sizes[g][k]).abs()).sum::<f64>()
-                }
-                MjtGeomBase::mjGEOM_SPHERE => sizes[g][0],
-                MjtGeomBase::mjGEOM_CAPSULE => sizes[g][0] + (xmat[g][8] * sizes[g][1]).abs(),
-                MjtGeomBase::mjGEOM_CYLINDER => {
-                    sizes[g][0] * (1.0 - xmat[g][8].powi(2)).sqrt()
-                        + (xmat[g][8] * sizes[g][1]).abs()
-                }
-                _ => rbound[g],
-            };
-            lo = lo.min(xpos[g][2] - half);
-            hi = hi.max(xpos[g][2] + half);
+            let row = &xmat[g][6..9];
+            let centre = xpos[g][2] + (0..3).map(|k| row[k] * aabb[g][k]).sum::<f64>();
+            let half: f64 = (0..3).map(|k| (row[k] * aabb[g][3 + k]).abs()).sum();
+            lo = lo.min(centre - half);
+            hi = hi.max(centre + half);
         }
         hi - lo
     }
@@ -481,6 +710,16 @@ impl Robot {
         }
         for a in &self.actuated {
             qpos[a.qpos] = a.rest;
+        }
+    }
+}
+
+impl RobotSpec {
+    /// The joints named in a PD servo's `gains` table.
+    fn servo_gain_joints(&self) -> Vec<String> {
+        match &self.servo {
+            ServoSpec::Pd { gains, .. } => gains.keys().cloned().collect(),
+            _ => Vec::new(),
         }
     }
 }

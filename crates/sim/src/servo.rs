@@ -1,9 +1,10 @@
 //! Actuation models: how a joint target becomes an actuator control each control period.
 
 use serde::Deserialize;
+use std::collections::BTreeMap;
 
 /// The servo model of a robot (the `[servo]` table of its description).
-#[derive(Debug, Clone, Copy, Deserialize)]
+#[derive(Debug, Clone, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum ServoSpec {
     /// A hobby position servo (e.g. the HSR-8498HB): the model's `position` actuators hold the
@@ -25,17 +26,54 @@ pub enum ServoSpec {
         /// Maximum joint speed (rad/s).
         max_speed: f64,
     },
+    /// The RoboCup 3D league server's (`rcssservermj`) joint motors: torque
+    /// kp·(q* − q) + kd·(0 − q̇) computed by MuJoCo at every physics step, clamped to the joint's
+    /// actuator force range. Each joint has three actuators, `<effector><position_suffix>` (a
+    /// `position` actuator whose gains the loader sets to kp), `<effector><velocity_suffix>` (kd)
+    /// and a torque motor left at 0; the target is written once per control period.
+    Pd {
+        /// Suffix of the position actuators (`_pos` in the league's robots).
+        #[serde(default = "pos_suffix")]
+        position_suffix: String,
+        /// Suffix of the velocity actuators (`_vel`).
+        #[serde(default = "vel_suffix")]
+        velocity_suffix: String,
+        /// [kp (N·m/rad), kd (N·m·s/rad)] for every joint not named in `gains`.
+        default: [f64; 2],
+        /// [kp, kd] by model joint name.
+        #[serde(default)]
+        gains: BTreeMap<String, [f64; 2]>,
+    },
+}
+
+fn pos_suffix() -> String {
+    "_pos".into()
+}
+
+fn vel_suffix() -> String {
+    "_vel".into()
 }
 
 impl ServoSpec {
+    /// The [kp, kd] of a joint under a [`ServoSpec::Pd`] servo (None for other kinds).
+    pub fn pd_gains(&self, joint: &str) -> Option<[f64; 2]> {
+        match self {
+            ServoSpec::Pd { default, gains, .. } => Some(*gains.get(joint).unwrap_or(default)),
+            _ => None,
+        }
+    }
+
     /// Checks the numbers.
     pub fn check(&self) -> Result<(), String> {
-        let ok = match *self {
+        let ok = match self {
             ServoSpec::Position {
                 max_speed,
                 deadband,
-            } => max_speed > 0.0 && deadband >= 0.0,
-            ServoSpec::VelocityLoop { gain, max_speed } => gain > 0.0 && max_speed > 0.0,
+            } => *max_speed > 0.0 && *deadband >= 0.0,
+            ServoSpec::VelocityLoop { gain, max_speed } => *gain > 0.0 && *max_speed > 0.0,
+            ServoSpec::Pd { default, gains, .. } => std::iter::once(default)
+                .chain(gains.values())
+                .all(|[kp, kd]| *kp >= 0.0 && *kd >= 0.0),
         };
         if ok {
             Ok(())
@@ -90,6 +128,10 @@ impl ServoState {
                     ctrl[i] = (gain * (target - qi)).clamp(-vmax, vmax);
                     self.setpoint[i] = target;
                 }
+            }
+            ServoSpec::Pd { .. } => {
+                self.setpoint.copy_from_slice(targets);
+                ctrl.copy_from_slice(targets);
             }
         }
     }

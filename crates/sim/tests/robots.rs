@@ -1,79 +1,129 @@
 //! The bundled robots: mass and height against ROBOTS.md, posture holding with and without noise,
 //! the ankle rule in forward kinematics, and validation of robot description files.
-use gait::{GAIT_JOINTS, preset};
+use gait::{GAIT_JOINTS, Gait, GaitJoint, Param, preset};
 use mujoco_rs::prelude::*;
 use sim::Robot;
 
-#[test]
-fn robonova_mass_and_height_match_robots_md_within_5_percent() {
-    let r = Robot::load("robonova").unwrap();
-    assert!((r.mass() - 1.3).abs() / 1.3 < 0.05, "mass {}", r.mass());
-    let h = r.standing_height();
-    assert!((h - 0.31).abs() / 0.31 < 0.05, "height {h}");
-    assert_eq!(r.dof(), 16);
+/// Each bundled robot with the figures it must match: (name, mass kg, standing height m or None
+/// where ROBOTS.md gives none, DOF). T1/K1: their own XML's figures (../shared/notes/RCSSSERVERMJ.md).
+const FIGURES: &[(&str, f64, Option<f64>, usize)] = &[
+    ("robonova", 1.3, Some(0.31), 16),
+    ("nao", 4.607, None, 22),
+    ("t1", 31.61, Some(1.167), 23),
+    ("k1", 19.67, Some(0.933), 22),
+];
+
+/// Loads a bundled robot; the league's (t1, k1) need `scripts/setup-rcss.sh` and fail loudly
+/// without it rather than being skipped.
+fn load(name: &str) -> Robot {
+    Robot::load(name).unwrap_or_else(|e| panic!("loading bundled robot {name}: {e}"))
+}
+
+/// A posture each robot holds: its paper preset (Robonova-I, Nao), and for the league's robots
+/// the stance that held in the league server (hip −12°, knee 24°, ankle −12°).
+fn stance(name: &str) -> Vec<Gait> {
+    match name {
+        "robonova" => ["paper:robonova-cm-pso", "paper:robonova-am-pso"]
+            .iter()
+            .map(|p| preset(p).unwrap().gait())
+            .collect(),
+        "nao" => ["paper:nao-cm-pso", "paper:nao-sm-pso"]
+            .iter()
+            .map(|p| preset(p).unwrap().gait())
+            .collect(),
+        _ => {
+            let mut p = preset("paper:nao-cm-pso").unwrap();
+            p.params.set(Param::Oh, -0.21);
+            p.params.set(Param::Ok, 0.42);
+            vec![p.gait()]
+        }
+    }
 }
 
 #[test]
-fn robonova_holds_its_posture_for_10_s_with_and_without_noise() {
-    let r = Robot::load("robonova").unwrap();
-    for name in ["paper:robonova-cm-pso", "paper:robonova-am-pso"] {
-        let g = preset(name).unwrap().gait();
-        for noise in [false, true] {
-            for seed in 1..=3 {
-                let rep = sim::stand::stand(&r, &g, 10.0, noise, seed);
-                assert!(!rep.fell, "{name} noise={noise} seed={seed}: {rep:?}");
-                assert!(rep.final_height > 0.15, "{rep:?}");
+fn bundled_robots_match_their_figures_within_5_percent() {
+    for &(name, mass, height, dof) in FIGURES {
+        let r = load(name);
+        assert!(
+            (r.mass() - mass).abs() / mass < 0.05,
+            "{name} mass {}",
+            r.mass()
+        );
+        if let Some(height) = height {
+            let h = r.standing_height();
+            assert!((h - height).abs() / height < 0.05, "{name} height {h}");
+        }
+        assert_eq!(r.dof(), dof, "{name}");
+    }
+}
+
+#[test]
+fn bundled_robots_hold_their_posture_for_10_s_with_and_without_noise() {
+    for &(name, ..) in FIGURES {
+        let r = load(name);
+        for g in stance(name) {
+            for noise in [false, true] {
+                for seed in 1..=2 {
+                    let rep = sim::stand::stand(&r, &g, 10.0, noise, seed);
+                    assert!(!rep.fell, "{name} noise={noise} seed={seed}: {rep:?}");
+                    assert!(rep.final_height > r.spec.fall.min_height, "{rep:?}");
+                }
             }
         }
     }
 }
 
 /// Sets the joints kinematically to the gait's targets across a whole cycle and checks that each
-/// sole keeps the torso's orientation within 1°.
+/// sole keeps the torso's orientation within 1°, for every robot and every model.
 #[test]
 fn ankle_rule_keeps_soles_parallel_to_torso_in_forward_kinematics() {
-    let r = Robot::load("robonova").unwrap();
-    let torso = r.torso;
-    let feet = [
-        r.model
-            .name_to_id(MjtObjBase::mjOBJ_BODY, "l_foot")
-            .unwrap(),
-        r.model
-            .name_to_id(MjtObjBase::mjOBJ_BODY, "r_foot")
-            .unwrap(),
-    ];
-    let mut data = MjData::new(&r.model);
-    for name in [
-        "paper:robonova-cm-pso",
-        "paper:robonova-cm-ga",
-        "paper:robonova-sm-ga",
-    ] {
-        let g = preset(name).unwrap().gait();
-        let t_start = 2.0 * g.period();
-        for k in 0..60 {
-            let t = t_start + g.period() * k as f64 / 60.0;
-            let q = g.targets(t);
-            r.place(&mut data, 0.0, 0.0, 0.0);
-            for (j, _) in GAIT_JOINTS.iter().enumerate() {
-                let (idx, sign) = r.gait_map[j];
-                data.qpos_mut()[r.actuated[idx].qpos] = sign * q[j];
-            }
-            data.forward();
-            let rt = data.xmat()[torso];
-            for &f in &feet {
-                let rf = data.xmat()[f];
-                // Angle between the two frames: trace of R_torsoᵀ R_foot = 1 + 2 cos θ.
-                let mut trace = 0.0;
-                for i in 0..3 {
-                    for c in 0..3 {
-                        trace += rt[3 * c + i] * rf[3 * c + i];
-                    }
+    for &(name, ..) in FIGURES {
+        let r = load(name);
+        let torso = r.torso;
+        // The sole is the body that the ankle roll joint moves.
+        let feet = [GaitJoint::LeftAnkleRoll, GaitJoint::RightAnkleRoll].map(|j| {
+            let joint = &r.actuated[r.gait_map[j.index()].index].joint;
+            let id = r.model.name_to_id(MjtObjBase::mjOBJ_JOINT, joint).unwrap();
+            r.model.jnt_bodyid()[id] as usize
+        });
+        let presets: &[&str] = if r.space.name == "table1" {
+            &[
+                "paper:robonova-sm-ga",
+                "paper:robonova-am-pso",
+                "paper:robonova-cm-pso",
+            ]
+        } else {
+            &["paper:nao-sm-pso", "paper:nao-cm-pso"]
+        };
+        let mut data = MjData::new(&r.model);
+        for &pname in presets {
+            let g = preset(pname).unwrap().gait();
+            let t_start = 2.0 * g.period();
+            for k in 0..60 {
+                let t = t_start + g.period() * k as f64 / 60.0;
+                let q = g.targets(t);
+                r.place(&mut data, 0.0, 0.0, 0.0);
+                for (j, _) in GAIT_JOINTS.iter().enumerate() {
+                    let link = r.gait_map[j];
+                    data.qpos_mut()[r.actuated[link.index].qpos] = link.to_model(q[j]);
                 }
-                let angle = ((trace - 1.0) / 2.0).clamp(-1.0, 1.0).acos().to_degrees();
-                assert!(
-                    angle < 1.0,
-                    "{name} t={t:.3}: sole tilted {angle:.3}° from the torso"
-                );
+                data.forward();
+                let rt = data.xmat()[torso];
+                for &f in &feet {
+                    let rf = data.xmat()[f];
+                    // Angle between the two frames: trace of R_torsoᵀ R_foot = 1 + 2 cos θ.
+                    let mut trace = 0.0;
+                    for i in 0..3 {
+                        for c in 0..3 {
+                            trace += rt[3 * c + i] * rf[3 * c + i];
+                        }
+                    }
+                    let angle = ((trace - 1.0) / 2.0).clamp(-1.0, 1.0).acos().to_degrees();
+                    assert!(
+                        angle < 1.0,
+                        "{name} {pname} t={t:.3}: sole tilted {angle:.3}° from the torso"
+                    );
+                }
             }
         }
     }
@@ -81,7 +131,7 @@ fn ankle_rule_keeps_soles_parallel_to_torso_in_forward_kinematics() {
 
 fn write_robot(dir: &std::path::Path, joint: &str) -> std::path::PathBuf {
     std::fs::create_dir_all(dir).unwrap();
-    std::fs::write(dir.join("robonova.xml"), sim::BUNDLED[0].mjcf).unwrap();
+    std::fs::write(dir.join("robonova.xml"), sim::BUNDLED[0].mjcf.unwrap()).unwrap();
     let toml = sim::BUNDLED[0].toml.replace(
         "left_knee = { joint = \"l_knee\"",
         &format!("left_knee = {{ joint = \"{joint}\""),

@@ -10,7 +10,7 @@ use std::sync::Arc;
 /// `tfswalk bench` flags.
 #[derive(Args)]
 pub struct BenchArgs {
-    /// A bundled robot (robonova) or a robot description .toml.
+    /// A bundled robot (robonova, nao, t1, k1) or a robot description .toml.
     #[arg(long, default_value = "robonova")]
     robot: String,
     /// Batch size for the evaluations-per-second figures.

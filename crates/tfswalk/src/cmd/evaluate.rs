@@ -12,7 +12,7 @@ use std::sync::Arc;
 /// `tfswalk evaluate` flags.
 #[derive(Args)]
 pub struct EvaluateArgs {
-    /// A bundled robot (robonova) or a robot description .toml.
+    /// A bundled robot (robonova, nao, t1, k1) or a robot description .toml.
     #[arg(long, default_value = "robonova")]
     pub robot: String,
     /// A gait file or preset (e.g. paper:robonova-cm-pso).

@@ -27,7 +27,7 @@ use std::time::Instant;
 /// `tfswalk optimize` flags.
 #[derive(Args, Clone)]
 pub struct OptimizeArgs {
-    /// A bundled robot (robonova) or a robot description .toml.
+    /// A bundled robot (robonova, nao, t1, k1) or a robot description .toml.
     #[arg(long, default_value = "robonova")]
     pub robot: String,
     /// Walking model: sm, am or cm.

@@ -5,8 +5,12 @@ use anyhow::{Context, Result};
 use clap::Args;
 use sim::{BUNDLED, Robot};
 
-/// The gait whose initial posture a robot holds by default.
-pub fn default_gait(robot: &Robot) -> &'static str {
+/// The gait a robot uses when none is given: its description's `default_gait`, else the paper's
+/// CM walk for its search space.
+pub fn default_gait(robot: &Robot) -> &str {
+    if let Some(g) = &robot.spec.default_gait {
+        return g;
+    }
     match robot.space.name.as_str() {
         "table9" => "paper:nao-cm-pso",
         _ => "paper:robonova-cm-pso",
@@ -24,27 +28,39 @@ pub fn list() -> Result<()> {
         "{:<10} {:>4} {:>9} {:>10}  source",
         "name", "DOF", "mass(kg)", "height(m)"
     );
+    let mut missing = None;
     for b in BUNDLED {
-        let r = load_robot(b.name)?;
-        println!(
-            "{:<10} {:>4} {:>9.3} {:>10.3}  {}",
-            b.name,
-            r.dof(),
-            r.mass(),
-            r.standing_height(),
-            r.spec.source
-        );
+        match Robot::load(b.name) {
+            Ok(r) => println!(
+                "{:<10} {:>4} {:>9.3} {:>10.3}  {}",
+                b.name,
+                r.dof(),
+                r.mass(),
+                r.standing_height(),
+                r.spec.source
+            ),
+            // The league's robots need the rcsssmj package; list them anyway, saying why not.
+            Err(e) if b.mjcf.is_none() => {
+                println!(
+                    "{:<10} {:>4} {:>9} {:>10}  not installed",
+                    b.name, "-", "-", "-"
+                );
+                missing = Some(e);
+            }
+            Err(e) => return Err(e).with_context(|| format!("bundled robot '{}'", b.name)),
+        }
     }
-    println!(
-        "(t1, k1: not available in this build; a robot .toml path works wherever a name does)"
-    );
+    if let Some(e) = missing {
+        println!("({e})");
+    }
+    println!("(a robot description .toml path works wherever a name does)");
     Ok(())
 }
 
 /// `tfswalk stand` flags.
 #[derive(Args)]
 pub struct StandArgs {
-    /// A bundled robot (robonova) or a robot description .toml.
+    /// A bundled robot (robonova, nao, t1, k1) or a robot description .toml.
     #[arg(long, default_value = "robonova")]
     robot: String,
     /// Seconds to simulate (the 1.5 s settling included).
