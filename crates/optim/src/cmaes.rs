@@ -145,6 +145,24 @@ impl Cmaes {
         s
     }
 
+    /// Sets the initial step size of a search that has not started.
+    pub fn sigma_override(&mut self, sigma: f64) {
+        self.config.sigma0 = sigma;
+        self.sigma = sigma;
+    }
+
+    /// Starts the search at `x` (a point in the box) with step size `sigma` (a fraction of the box
+    /// width) instead of at a random mean with `sigma0`; IPOP restarts still start at random.
+    /// Use it to refine a known walk.
+    pub fn start_at(&mut self, x: &[f64], sigma: f64) {
+        let n = self.bounds.dim();
+        assert_eq!(x.len(), n, "start point dimension");
+        self.mean = DVector::from_fn(n, |i, _| {
+            ((x[i] - self.bounds.lo[i]) / self.bounds.width(i)).clamp(0.0, 1.0)
+        });
+        self.sigma = sigma;
+    }
+
     /// The current population size λ.
     pub fn population(&self) -> usize {
         self.k.lambda

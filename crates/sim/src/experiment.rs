@@ -9,6 +9,7 @@
 //! A run whose simulation diverges (NaN/Inf state or MuJoCo's bad-acceleration warning) is scored as
 //! a fall. One **evaluation** is the mean over `runs` runs, each with its own noise stream.
 
+use crate::noise::uniform;
 use crate::noise::{DomainRandomization, NoiseConfig};
 use crate::robot::Robot;
 use crate::servo::ServoState;
@@ -156,10 +157,6 @@ pub struct DrDraw {
     pub backlash: Vec<f64>,
 }
 
-fn uniform(rng: &mut ChaCha8Rng, [lo, hi]: [f64; 2]) -> f64 {
-    lo + rng.random::<f64>() * (hi - lo)
-}
-
 impl DrDraw {
     /// Draws one run's randomization.
     pub fn draw(dr: &DomainRandomization, robot: &Robot, rng: &mut ChaCha8Rng) -> DrDraw {
@@ -251,6 +248,35 @@ impl Delay {
     }
 }
 
+impl RunResult {
+    /// A run that has not started: nothing walked, nothing punished.
+    pub fn empty() -> RunResult {
+        RunResult {
+            x: 0.0,
+            y: 0.0,
+            time: 0.0,
+            fell: false,
+            unstable: false,
+            stayed: false,
+            diverged: false,
+            punishment: 0.0,
+            fitness: 0.0,
+        }
+    }
+
+    /// Eq. 9 from the run's outcome (x, y, time, fell, unstable): sets `stayed` (P3: forward
+    /// progress below the threshold, unless the posture already failed), the punishments and
+    /// D = x − |y| + 0.1·Δt − ΣP.
+    pub fn score(&mut self, cfg: &ExperimentConfig) {
+        self.stayed = !self.unstable && self.x < cfg.stayed_threshold;
+        let p = |on: bool, v: f64| if on { v } else { 0.0 };
+        self.punishment = p(self.fell, cfg.fall_punishment)
+            + p(self.unstable, cfg.unstable_punishment)
+            + p(self.stayed, cfg.stayed_punishment);
+        self.fitness = self.x - self.y.abs() + 0.1 * self.time - self.punishment;
+    }
+}
+
 /// Runs one experiment on `data` (which belongs to the robot's model or a randomized copy).
 #[allow(clippy::too_many_arguments)]
 pub fn run_once<M: mujoco_rs::wrappers::mj_model::traits::ModelType>(
@@ -290,17 +316,7 @@ pub fn run_once<M: mujoco_rs::wrappers::mj_model::traits::ModelType>(
     let torso = robot.torso;
     let start_xy = [data.xpos()[torso][0], data.xpos()[torso][1]];
     let (mut x0, mut y0) = (start_xy[0], start_xy[1]);
-    let mut result = RunResult {
-        x: 0.0,
-        y: 0.0,
-        time: 0.0,
-        fell: false,
-        unstable: false,
-        stayed: false,
-        diverged: false,
-        punishment: 0.0,
-        fitness: 0.0,
-    };
+    let mut result = RunResult::empty();
     let bad_qacc = MjtWarning::mjWARN_BADQACC as usize;
     let warnings_before = data.warning()[bad_qacc].number;
     for tick in 0..settle_ticks + walk_ticks {
@@ -415,22 +431,8 @@ pub fn run_once<M: mujoco_rs::wrappers::mj_model::traits::ModelType>(
             result.x = p[0] - x0;
             result.y = p[1] - y0;
         }
-        result.stayed = result.x < cfg.stayed_threshold;
     }
-    result.punishment = if result.fell {
-        cfg.fall_punishment
-    } else {
-        0.0
-    } + if result.unstable {
-        cfg.unstable_punishment
-    } else {
-        0.0
-    } + if result.stayed {
-        cfg.stayed_punishment
-    } else {
-        0.0
-    };
-    result.fitness = result.x - result.y.abs() + 0.1 * result.time - result.punishment;
+    result.score(cfg);
     result
 }
 

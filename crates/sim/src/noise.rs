@@ -97,3 +97,9 @@ impl Default for DomainRandomization {
         }
     }
 }
+
+/// A uniform draw from [lo, hi).
+pub fn uniform(rng: &mut ChaCha8Rng, [lo, hi]: [f64; 2]) -> f64 {
+    use rand::RngExt;
+    lo + rng.random::<f64>() * (hi - lo)
+}

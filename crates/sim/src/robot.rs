@@ -202,6 +202,8 @@ pub struct Robot {
     pub space: SearchSpace,
     /// Where it was loaded from (a bundled name or a path).
     pub origin: String,
+    /// Joint name → the name of its `jointpos` sensor (the league reports joints by these).
+    pub joint_sensors: BTreeMap<String, String>,
 }
 
 /// A robot that ships with tfswalk: name, description text, model text.
@@ -608,7 +610,20 @@ impl Robot {
         if !(spec.fall.min_up >= -1.0 && spec.fall.min_up <= 1.0) {
             return Err(invalid("fall.min_up", "must lie in [-1, 1]".into()));
         }
+        let mut joint_sensors = BTreeMap::new();
+        let (stype, sobj) = (model.sensor_type(), model.sensor_objid());
+        for sid in 0..model.ffi().nsensor as usize {
+            if stype[sid] == MjtSensor::mjSENS_JOINTPOS
+                && let (Some(sname), Some(jname)) = (
+                    model.id_to_name(MjtObjBase::mjOBJ_SENSOR, sid),
+                    model.id_to_name(MjtObjBase::mjOBJ_JOINT, sobj[sid] as usize),
+                )
+            {
+                joint_sensors.insert(jname.to_string(), sname.to_string());
+            }
+        }
         Ok(Robot {
+            joint_sensors,
             spec,
             model,
             torso,
@@ -619,6 +634,11 @@ impl Robot {
             space,
             origin: origin.to_string(),
         })
+    }
+
+    /// The `jointpos` sensor of a joint, if the model has one.
+    pub fn joint_sensor(&self, joint: &str) -> Option<&str> {
+        self.joint_sensors.get(joint).map(String::as_str)
     }
 
     /// The robot's name.

@@ -34,6 +34,9 @@ enum Command {
     /// Measure simulation throughput: bare mj_step against the full evaluator, and evaluations
     /// per second with 1 and all threads.
     Bench(cmd::bench::BenchArgs),
+    /// Play and measure walks inside the RoboCup 3D league's server (rcssservermj; T1 and K1).
+    #[command(subcommand)]
+    Rcss(cmd::rcss::RcssCmd),
 }
 
 fn main() -> ExitCode {
@@ -53,6 +56,7 @@ fn main() -> ExitCode {
         Command::Evaluate(a) => cmd::evaluate::run(a),
         Command::Optimize(a) => cmd::optimize::run(a),
         Command::Bench(a) => cmd::bench::run(a),
+        Command::Rcss(c) => cmd::rcss::run(c),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

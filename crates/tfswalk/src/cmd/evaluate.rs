@@ -138,18 +138,28 @@ pub fn run(a: EvaluateArgs) -> Result<()> {
     if let Some(dir) = &a.out {
         write_outputs(dir, &results)?;
     }
-    if a.json {
-        println!("{}", serde_json::to_string(&s)?);
-    } else {
-        println!(
-            "{} on {}: {} trials of 20 s (seed {})",
-            a.gait, robot, s.trials, a.seed
-        );
-        println!("  x distance   {:7.3} ± {:.3} m", s.x_mean, s.x_sd);
-        println!("  |y| deviation{:7.3} ± {:.3} m", s.y_abs_mean, s.y_abs_sd);
-        println!("  time walked  {:7.2} ± {:.2} s", s.time_mean, s.time_sd);
-        println!("  falls        {} / {}", s.falls, s.trials);
-        println!("  mean fitness {:7.3}", s.fitness_mean);
+    s.print(a.json, &format!("{} on {robot}", a.gait), a.seed)
+}
+
+impl TrialStats {
+    /// Prints the statistics: one JSON object, or a short table headed by `what`.
+    pub fn print(&self, json: bool, what: &str, seed: u64) -> Result<()> {
+        if json {
+            println!("{}", serde_json::to_string(self)?);
+        } else {
+            println!("{what}: {} trials of 20 s (seed {seed})", self.trials);
+            println!("  x distance   {:7.3} ± {:.3} m", self.x_mean, self.x_sd);
+            println!(
+                "  |y| deviation{:7.3} ± {:.3} m",
+                self.y_abs_mean, self.y_abs_sd
+            );
+            println!(
+                "  time walked  {:7.2} ± {:.2} s",
+                self.time_mean, self.time_sd
+            );
+            println!("  falls        {} / {}", self.falls, self.trials);
+            println!("  mean fitness {:7.3}", self.fitness_mean);
+        }
+        Ok(())
     }
-    Ok(())
 }

@@ -4,5 +4,6 @@ pub mod evaluate;
 pub mod gait;
 pub mod optim;
 pub mod optimize;
+pub mod rcss;
 pub mod robot;
 pub mod util;

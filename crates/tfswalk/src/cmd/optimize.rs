@@ -57,6 +57,13 @@ pub struct OptimizeArgs {
     /// Print a final JSON summary on stdout.
     #[arg(long)]
     pub json: bool,
+    /// Start from this walk (a gait file or preset of the same model) instead of a random point:
+    /// the CMA-ES mean starts there with step size --sigma0. Only with --algo cmaes.
+    #[arg(long)]
+    pub init: Option<String>,
+    /// CMA-ES initial step size, as a fraction of each parameter's range.
+    #[arg(long, default_value_t = 0.3)]
+    pub sigma0: f64,
 }
 
 /// The configuration stored with a run (compared on resume).
@@ -69,6 +76,8 @@ fn config_json(a: &OptimizeArgs, robot: &sim::Robot, exp: &ExperimentConfig) -> 
         "evals": a.evals,
         "runs": a.runs,
         "seed": a.seed,
+        "init": a.init,
+        "sigma0": a.sigma0,
         "search_space": robot.space,
         "experiment": exp,
     })
@@ -248,10 +257,29 @@ pub fn optimize(a: &OptimizeArgs, stop: &AtomicBool) -> Result<Outcome> {
             .with_context(|| format!("cannot create output directory {}", dir.display()))?;
         let (lo, hi) = robot.space.limits(a.model);
         let bounds = Bounds::new(lo, hi).context("search space")?;
-        (
-            fresh_optimizer(a.algo, bounds, a.seed, robot.space.name == "table9"),
-            RunState::default(),
-        )
+        let mut opt = fresh_optimizer(a.algo, bounds, a.seed, robot.space.name == "table9");
+        if let AnyOptimizer::Cmaes(c) = &mut opt {
+            c.sigma_override(a.sigma0);
+        }
+        if let Some(init) = &a.init {
+            let g = super::util::load_gait(init)?;
+            anyhow::ensure!(
+                g.model == a.model,
+                "--init {init}: a {} walk, but --model is {}",
+                g.model.name(),
+                a.model.name()
+            );
+            let x = g.params.to_vector(a.model);
+            robot
+                .space
+                .validate(a.model, &x)
+                .with_context(|| format!("--init {init}: outside the robot's search space"))?;
+            match &mut opt {
+                AnyOptimizer::Cmaes(c) => c.start_at(&x, a.sigma0),
+                _ => bail!("--init is supported with --algo cmaes only"),
+            }
+        }
+        (opt, RunState::default())
     };
     write_atomic(
         &dir.join("config.json"),
@@ -260,8 +288,9 @@ pub fn optimize(a: &OptimizeArgs, stop: &AtomicBool) -> Result<Outcome> {
     let evaluator = Evaluator::new(robot.clone(), exp, a.threads);
     let provenance = json!({
         "command": format!(
-            "tfswalk optimize --robot {} --model {} --algo {} --evals {} --runs {} --seed {}",
-            a.robot, a.model.name(), a.algo.name(), a.evals, a.runs, a.seed
+            "tfswalk optimize --robot {} --model {} --algo {} --evals {} --runs {} --seed {}{}",
+            a.robot, a.model.name(), a.algo.name(), a.evals, a.runs, a.seed,
+            a.init.as_ref().map(|i| format!(" --init {i} --sigma0 {}", a.sigma0)).unwrap_or_default()
         ),
         "seed": a.seed,
         "commit": commit(),

@@ -1,0 +1,219 @@
+//! Running the league server (`rcssservermj` from the `rcsssmj==0.2.1` venv) on loopback: its own
+//! temporary working directory (it writes `console.log` and `MUJOCO_LOG.TXT` there), free ports,
+//! `--no-render --no-realtime --sequential`, ready when it says it listens, stopped by PID.
+//! A crashed server exits 0, so it is supervised by its port, not its exit code.
+
+use crate::RcssError;
+use std::io::{BufRead, BufReader};
+use std::net::{Ipv4Addr, SocketAddr, TcpListener, TcpStream};
+use std::path::PathBuf;
+use std::process::{Child, Command, Stdio};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+/// Where the `rcssservermj` program is: `$TFSWALK_VENV/bin`, `./.venv/bin`, this checkout's
+/// `.venv/bin` (where `scripts/setup-rcss.sh` installs it), else the PATH.
+pub fn find_server() -> Result<PathBuf, RcssError> {
+    let mut venvs: Vec<PathBuf> = Vec::new();
+    if let Ok(v) = std::env::var("TFSWALK_VENV") {
+        venvs.push(v.into());
+    }
+    venvs.push(".venv".into());
+    venvs.push(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../.venv"));
+    for v in &venvs {
+        let p = v.join("bin/rcssservermj");
+        if p.is_file() {
+            // Absolute: the server runs in a directory of its own.
+            return Ok(std::path::absolute(&p).unwrap_or(p));
+        }
+    }
+    if let Some(path) = std::env::var_os("PATH") {
+        for dir in std::env::split_paths(&path) {
+            let p = dir.join("rcssservermj");
+            if p.is_file() {
+                return Ok(p);
+            }
+        }
+    }
+    Err(RcssError::Server(
+        "rcssservermj not found (run scripts/setup-rcss.sh, or set TFSWALK_VENV to a venv with \
+         rcsssmj==0.2.1)"
+            .into(),
+    ))
+}
+
+fn free_port() -> Result<u16, RcssError> {
+    let l = TcpListener::bind((Ipv4Addr::LOCALHOST, 0)).map_err(RcssError::from_io)?;
+    Ok(l.local_addr().map_err(RcssError::from_io)?.port())
+}
+
+/// A running league server, stopped on drop.
+pub struct Server {
+    child: Option<Child>,
+    /// The agent port.
+    pub agent_port: u16,
+    /// The monitor port.
+    pub monitor_port: u16,
+    dir: PathBuf,
+    log: Arc<Mutex<Vec<String>>>,
+}
+
+impl Server {
+    /// Starts a server and waits (up to `ready_timeout`) until it listens for agents.
+    pub fn start(ready_timeout: Duration) -> Result<Server, RcssError> {
+        let program = find_server()?;
+        let agent_port = free_port()?;
+        let mut monitor_port = free_port()?;
+        while monitor_port == agent_port {
+            monitor_port = free_port()?;
+        }
+        let dir =
+            std::env::temp_dir().join(format!("tfswalk-rcss-{}-{agent_port}", std::process::id()));
+        std::fs::create_dir_all(&dir).map_err(RcssError::from_io)?;
+        let mut child = Command::new(&program)
+            .args(["--host", "127.0.0.1", "--aport"])
+            .arg(agent_port.to_string())
+            .arg("--mport")
+            .arg(monitor_port.to_string())
+            .args(["--no-render", "--no-realtime", "--sequential"])
+            .current_dir(&dir)
+            .stdin(Stdio::null())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .map_err(|e| RcssError::Server(format!("cannot start {}: {e}", program.display())))?;
+        let log = Arc::new(Mutex::new(Vec::new()));
+        for pipe in [
+            child
+                .stdout
+                .take()
+                .map(|p| Box::new(p) as Box<dyn std::io::Read + Send>),
+            child
+                .stderr
+                .take()
+                .map(|p| Box::new(p) as Box<dyn std::io::Read + Send>),
+        ]
+        .into_iter()
+        .flatten()
+        {
+            let log = log.clone();
+            std::thread::spawn(move || {
+                for line in BufReader::new(pipe).lines().map_while(Result::ok) {
+                    tracing::debug!(target: "rcssservermj", "{line}");
+                    let mut l = log.lock().expect("log lock");
+                    l.push(line);
+                    if l.len() > 200 {
+                        l.remove(0);
+                    }
+                }
+            });
+        }
+        let mut server = Server {
+            child: Some(child),
+            agent_port,
+            monitor_port,
+            dir,
+            log,
+        };
+        let start = Instant::now();
+        loop {
+            let listening = server
+                .log
+                .lock()
+                .expect("log lock")
+                .iter()
+                .any(|l| l.contains("Listening for agent connections"));
+            if listening && server.monitor_reachable() {
+                return Ok(server);
+            }
+            if let Some(status) = server
+                .child
+                .as_mut()
+                .and_then(|c| c.try_wait().ok().flatten())
+            {
+                return Err(RcssError::Server(format!(
+                    "rcssservermj exited ({status}) before listening: {}",
+                    server.log_tail(5)
+                )));
+            }
+            if start.elapsed() > ready_timeout {
+                let tail = server.log_tail(5);
+                server.stop();
+                return Err(RcssError::Server(format!(
+                    "rcssservermj did not listen within {:.0} s: {tail}",
+                    ready_timeout.as_secs_f64()
+                )));
+            }
+            std::thread::sleep(Duration::from_millis(50));
+        }
+    }
+
+    fn monitor_reachable(&self) -> bool {
+        TcpStream::connect_timeout(
+            &SocketAddr::from((Ipv4Addr::LOCALHOST, self.monitor_port)),
+            Duration::from_millis(200),
+        )
+        .is_ok()
+    }
+
+    /// `127.0.0.1:<agent port>`.
+    pub fn agent_addr(&self) -> String {
+        format!("127.0.0.1:{}", self.agent_port)
+    }
+
+    /// `127.0.0.1:<monitor port>`.
+    pub fn monitor_addr(&self) -> String {
+        format!("127.0.0.1:{}", self.monitor_port)
+    }
+
+    /// The process id.
+    pub fn pid(&self) -> Option<u32> {
+        self.child.as_ref().map(Child::id)
+    }
+
+    /// Whether the server still runs and accepts monitor connections (its exit code means
+    /// nothing: it exits 0 when it crashes).
+    pub fn is_alive(&mut self) -> bool {
+        let running = self
+            .child
+            .as_mut()
+            .is_some_and(|c| matches!(c.try_wait(), Ok(None)));
+        running && self.monitor_reachable()
+    }
+
+    /// The last `n` lines the server printed.
+    pub fn log_tail(&self, n: usize) -> String {
+        let l = self.log.lock().expect("log lock");
+        l[l.len().saturating_sub(n)..].join(" | ")
+    }
+
+    /// Stops the server: SIGINT (it stops in 1–2 s), then SIGKILL after 5 s; removes its
+    /// working directory.
+    pub fn stop(&mut self) {
+        if let Some(mut child) = self.child.take() {
+            let _ = Command::new("kill")
+                .args(["-INT", &child.id().to_string()])
+                .stdout(Stdio::null())
+                .stderr(Stdio::null())
+                .status();
+            let start = Instant::now();
+            while start.elapsed() < Duration::from_secs(5) {
+                if let Ok(Some(_)) = child.try_wait() {
+                    break;
+                }
+                std::thread::sleep(Duration::from_millis(50));
+            }
+            if !matches!(child.try_wait(), Ok(Some(_))) {
+                let _ = child.kill();
+                let _ = child.wait();
+            }
+        }
+        let _ = std::fs::remove_dir_all(&self.dir);
+    }
+}
+
+impl Drop for Server {
+    fn drop(&mut self) {
+        self.stop();
+    }
+}

@@ -1,0 +1,266 @@
+//! The Table 11 protocol inside the league server: re-place the robot through the monitor, settle
+//! into the initial posture, walk, apply the robot's fall rule, score with eq. 9 — the same
+//! protocol, noise draws and scoring as the in-process evaluator (`sim::experiment`), except that
+//! the server's physics cannot be pushed (no random pushes) and has no domain randomization.
+
+use crate::RcssError;
+use crate::client::{AgentClient, JointCommand, MonitorClient};
+use crate::perception::Perception;
+use gait::Gait;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+use sim::experiment::{ExperimentConfig, RunResult, Trajectory};
+use sim::noise::uniform;
+use sim::robot::{LEAGUE_PREFIX, Robot};
+use std::time::Duration;
+
+/// The league's agent cycle (s).
+pub const CYCLE: f64 = 0.02;
+
+/// Where and as whom trials run.
+#[derive(Debug, Clone)]
+pub struct TrialSetup {
+    /// Team name for `init`.
+    pub team: String,
+    /// Player number.
+    pub unum: u32,
+    /// Start position (x, y) of the torso, m (the left team's half; walks go +x).
+    pub start: [f64; 2],
+    /// Read/write timeout: a server silent this long is an error.
+    pub timeout: Duration,
+}
+
+impl Default for TrialSetup {
+    fn default() -> Self {
+        TrialSetup {
+            team: "tfswalk".into(),
+            unum: 7,
+            start: [-12.0, 0.0],
+            timeout: Duration::from_secs(10),
+        }
+    }
+}
+
+/// The server's model name of a league robot (`T1` for `model = "rcsssmj:T1"`).
+pub fn league_model(robot: &Robot) -> Result<&str, RcssError> {
+    robot.spec.model.strip_prefix(LEAGUE_PREFIX).ok_or_else(|| {
+        RcssError::Robot(format!(
+            "robot '{}' is not a league robot (its model is '{}', not {LEAGUE_PREFIX}T1 or {LEAGUE_PREFIX}K1)",
+            robot.name(),
+            robot.spec.model
+        ))
+    })
+}
+
+/// Checks, before connecting, that every effector the client will send names a joint motor of the
+/// robot (the server shuts down on an unknown effector): each must have the servo's position
+/// actuator `<effector>_pos` in the robot's model.
+pub fn validate_effectors(robot: &Robot, effectors: &[String]) -> Result<(), RcssError> {
+    let known: Vec<&str> = robot.actuated.iter().map(|a| a.effector.as_str()).collect();
+    for e in effectors {
+        if !known.contains(&e.as_str()) {
+            return Err(RcssError::UnknownEffector {
+                name: e.clone(),
+                robot: robot.name().to_string(),
+                known: known.join(", "),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// A robot connected to a server, ready to run trials.
+pub struct Session<'r> {
+    robot: &'r Robot,
+    agent: AgentClient,
+    monitor: MonitorClient,
+    setup: TrialSetup,
+    gains: Vec<[f64; 2]>,
+    last: Perception,
+    /// Perceptions received so far.
+    pub cycles: u64,
+}
+
+impl<'r> Session<'r> {
+    /// Validates the robot's effectors, connects the agent (init) and the monitor.
+    pub fn open(
+        robot: &'r Robot,
+        agent_addr: &str,
+        monitor_addr: &str,
+        setup: TrialSetup,
+    ) -> Result<Session<'r>, RcssError> {
+        let model = league_model(robot)?;
+        let effectors: Vec<String> = robot.actuated.iter().map(|a| a.effector.clone()).collect();
+        validate_effectors(robot, &effectors)?;
+        let gains = robot
+            .actuated
+            .iter()
+            .map(|a| robot.spec.servo.pd_gains(&a.joint).unwrap_or([0.0, 0.0]))
+            .collect();
+        let monitor = MonitorClient::connect(monitor_addr, setup.timeout)?;
+        let mut agent = AgentClient::connect(agent_addr, setup.timeout)?;
+        let last = agent.init(model, &setup.team, setup.unum)?;
+        Ok(Session {
+            robot,
+            agent,
+            monitor,
+            setup,
+            gains,
+            last,
+            cycles: 1,
+        })
+    }
+
+    /// Sends one cycle's targets (rad, per actuated joint) and waits for the next perception.
+    fn cycle(&mut self, targets: &[f64]) -> Result<&Perception, RcssError> {
+        let cmds: Vec<JointCommand> = self
+            .robot
+            .actuated
+            .iter()
+            .zip(targets)
+            .zip(&self.gains)
+            .map(|((a, q), [kp, kd])| JointCommand {
+                effector: a.effector.clone(),
+                q_deg: q.to_degrees(),
+                dq_deg: 0.0,
+                kp: *kp,
+                kd: *kd,
+                tau: 0.0,
+            })
+            .collect();
+        self.agent.send_joints(&cmds, "")?;
+        self.last = self.agent.recv()?;
+        self.cycles += 1;
+        Ok(&self.last)
+    }
+
+    fn torso(&self) -> Result<([f64; 3], f64), RcssError> {
+        match (self.last.torso_pos, self.last.up_z()) {
+            (Some(p), Some(up)) => Ok((p, up)),
+            _ => Err(RcssError::Frame(
+                "perception without torso_pos / torso_quat".into(),
+            )),
+        }
+    }
+
+    /// Runs one trial of `gait` with noise from `rng` (pose and heading jitter, actuator noise),
+    /// logging the torso and joints when `log` is given.
+    pub fn run_trial(
+        &mut self,
+        gait: &Gait,
+        cfg: &ExperimentConfig,
+        rng: &mut ChaCha8Rng,
+        mut log: Option<&mut Trajectory>,
+    ) -> Result<RunResult, RcssError> {
+        let robot = self.robot;
+        let noise = &cfg.noise;
+        let jx = uniform(rng, [-noise.pose_xy, noise.pose_xy]);
+        let jy = uniform(rng, [-noise.pose_xy, noise.pose_xy]);
+        let yaw = uniform(rng, [-noise.yaw_deg, noise.yaw_deg]);
+        let place = [
+            self.setup.start[0] + jx,
+            self.setup.start[1] + jy,
+            robot.spec.spawn_height,
+        ];
+        let nu = robot.actuated.len();
+        let rest_gait = robot.rest_gait();
+        let mut targets = vec![0.0; nu];
+        robot.model_targets(&rest_gait, &mut targets);
+        // Re-place through the monitor, holding the rest pose until the robot is there.
+        self.monitor
+            .place_agent("Left", self.setup.unum, place, yaw)?;
+        let mut placed = false;
+        for _ in 0..100 {
+            self.cycle(&targets)?;
+            let (p, _) = self.torso()?;
+            if (p[0] - place[0]).abs() < 0.02
+                && (p[1] - place[1]).abs() < 0.02
+                && (p[2] - place[2]).abs() < 0.05
+            {
+                placed = true;
+                break;
+            }
+        }
+        if !placed {
+            return Err(RcssError::Server(format!(
+                "the monitor did not re-place player {} within 2 s",
+                self.setup.unum
+            )));
+        }
+        let mut gait = *gait;
+        gait.startup.settle_s = cfg.settle_s;
+        gait.startup.move_s = gait.startup.move_s.min(cfg.settle_s);
+        let actuator_noise = Normal::new(0.0, noise.actuator_sd.max(0.0)).expect("finite sd");
+        let settle_ticks = (cfg.settle_s / CYCLE).round() as usize;
+        let walk_ticks = (cfg.walk_s / CYCLE).round() as usize;
+        let (start, _) = self.torso()?;
+        let (mut x0, mut y0) = (start[0], start[1]);
+        let mut result = RunResult::empty();
+        let fall = robot.spec.fall;
+        for tick in 0..settle_ticks + walk_ticks {
+            let t = tick as f64 * CYCLE;
+            let walking = tick >= settle_ticks;
+            if tick == settle_ticks {
+                let (p, _) = self.torso()?;
+                (x0, y0) = (p[0], p[1]);
+                let drift = ((x0 - start[0]).powi(2) + (y0 - start[1]).powi(2)).sqrt();
+                if drift > cfg.posture_drift {
+                    result.unstable = true;
+                    break;
+                }
+            }
+            robot.model_targets(&gait.command(&rest_gait, t), &mut targets);
+            for (v, a) in targets.iter_mut().zip(&robot.actuated) {
+                if noise.actuator_sd > 0.0 {
+                    *v += actuator_noise.sample(rng);
+                }
+                *v = v.clamp(a.range.0, a.range.1);
+            }
+            self.cycle(&targets)?;
+            let (p, up) = self.torso()?;
+            if let Some(log) = log.as_deref_mut() {
+                let q = self.last.torso_quat.unwrap_or([1.0, 0.0, 0.0, 0.0]);
+                log.t.push(t + CYCLE);
+                log.torso.push([p[0], p[1], p[2], q[0], q[1], q[2], q[3]]);
+                log.joints.push(self.gait_angles());
+            }
+            if p[2] < fall.min_height || up < fall.min_up {
+                if walking {
+                    result.fell = true;
+                } else {
+                    result.unstable = true;
+                }
+                break;
+            }
+            if walking {
+                result.time = (tick + 1 - settle_ticks) as f64 * CYCLE;
+            }
+        }
+        if !result.unstable {
+            let (p, _) = self.torso()?;
+            result.x = p[0] - x0;
+            result.y = p[1] - y0;
+        }
+        result.score(cfg);
+        Ok(result)
+    }
+
+    /// The gait joints' angles (rad, gait conventions) from the last perception's joint sensors.
+    fn gait_angles(&self) -> [f64; gait::NUM_GAIT_JOINTS] {
+        std::array::from_fn(|j| {
+            let link = self.robot.gait_map[j];
+            let a = &self.robot.actuated[link.index];
+            let deg = self
+                .robot
+                .joint_sensor(&a.joint)
+                .and_then(|s| self.last.joints.get(s))
+                .map_or(f64::NAN, |(ax, _)| *ax);
+            link.to_gait(deg.to_radians())
+        })
+    }
+
+    /// Disconnects without crashing the server (right after a perception, unanswered).
+    pub fn close(self) {
+        self.agent.close();
+    }
+}

@@ -1,0 +1,250 @@
+//! `tfswalk rcss serve|play|evaluate`: walks inside the RoboCup 3D league's own server.
+
+use super::evaluate::{TrialStats, write_outputs};
+use super::robot::load_robot;
+use super::util::load_gait;
+use anyhow::{Context, Result};
+use clap::{Args, Subcommand};
+use rcss::{Server, Session, TrialSetup};
+use sim::experiment::{ExperimentConfig, RunResult, Trajectory};
+use sim::noise::stream;
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+/// `tfswalk rcss` subcommands.
+#[derive(Subcommand)]
+pub enum RcssCmd {
+    /// Start a league server on loopback (--no-render --no-realtime --sequential, free ports, its
+    /// own temporary directory), print its ports, supervise it by its port, stop it on Ctrl-C or
+    /// after --seconds.
+    Serve(ServeArgs),
+    /// Run a walk on the server at its 50 Hz cycle: settle, then walk for --seconds.
+    Play(PlayArgs),
+    /// The Table 11 protocol inside the server: N trials (re-placed through the monitor, 1.5 s
+    /// settling, 20 s, the robot's fall rule), with the statistics and JSON keys of `evaluate`.
+    Evaluate(RcssEvaluateArgs),
+}
+
+/// `tfswalk rcss serve` flags.
+#[derive(Args)]
+pub struct ServeArgs {
+    /// Stop after this many seconds (default: run until Ctrl-C).
+    #[arg(long)]
+    seconds: Option<f64>,
+}
+
+/// Where the server is, shared by play and evaluate.
+#[derive(Args, Clone)]
+pub struct ServerArgs {
+    /// A running server's agent port HOST:PORT (default: start and stop a server of our own).
+    #[arg(long)]
+    server: Option<String>,
+    /// Its monitor port HOST:PORT (default: the agent port + 1 on the same host).
+    #[arg(long)]
+    monitor: Option<String>,
+    /// Seconds without a message from the server before giving up.
+    #[arg(long, default_value_t = 10.0)]
+    timeout: f64,
+}
+
+/// `tfswalk rcss play` flags.
+#[derive(Args)]
+pub struct PlayArgs {
+    /// The league robot: t1 or k1 (or a robot file whose model is rcsssmj:T1 / rcsssmj:K1).
+    #[arg(long, default_value = "t1")]
+    robot: String,
+    /// A gait file or preset (e.g. learned:t1).
+    #[arg(long)]
+    gait: String,
+    /// Walking time after the 1.5 s settling (s).
+    #[arg(long, default_value_t = 20.0)]
+    seconds: f64,
+    /// Seed of the pose jitter and actuator noise.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Print one JSON object (the trial's result).
+    #[arg(long)]
+    json: bool,
+    #[command(flatten)]
+    server: ServerArgs,
+}
+
+/// `tfswalk rcss evaluate` flags.
+#[derive(Args)]
+pub struct RcssEvaluateArgs {
+    /// The league robot: t1 or k1 (or a robot file whose model is rcsssmj:T1 / rcsssmj:K1).
+    #[arg(long, default_value = "t1")]
+    robot: String,
+    /// A gait file or preset (e.g. learned:t1).
+    #[arg(long)]
+    gait: String,
+    /// Independent trials.
+    #[arg(long, default_value_t = 20)]
+    trials: usize,
+    /// Seed of the noise streams (the same draws as `tfswalk evaluate` with this seed, except
+    /// pushes, which the server cannot apply).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Print one JSON object with the keys of `tfswalk evaluate --json`.
+    #[arg(long)]
+    json: bool,
+    /// Also write trials.csv and one trajectory CSV per trial into this directory.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    #[command(flatten)]
+    server: ServerArgs,
+}
+
+/// Runs `tfswalk rcss …`.
+pub fn run(c: RcssCmd) -> Result<()> {
+    match c {
+        RcssCmd::Serve(a) => serve(a),
+        RcssCmd::Play(a) => {
+            anyhow::ensure!(a.seconds > 0.0, "--seconds must be positive");
+            let cfg = ExperimentConfig {
+                walk_s: a.seconds,
+                ..league_config()
+            };
+            let (results, robot) = trials(&a.robot, &a.gait, 1, a.seed, &cfg, &a.server)?;
+            let r = results[0].0;
+            if a.json {
+                println!("{}", serde_json::to_string(&r)?);
+            } else {
+                println!(
+                    "{} on {robot} in rcssservermj: x {:.3} m, y {:.3} m, walked {:.2} s{}, fitness {:.3}",
+                    a.gait,
+                    r.x,
+                    r.y,
+                    r.time,
+                    if r.fell {
+                        ", FELL"
+                    } else if r.unstable {
+                        ", fell while settling"
+                    } else {
+                        ""
+                    },
+                    r.fitness
+                );
+            }
+            Ok(())
+        }
+        RcssCmd::Evaluate(a) => {
+            let (results, robot) = trials(
+                &a.robot,
+                &a.gait,
+                a.trials,
+                a.seed,
+                &league_config(),
+                &a.server,
+            )?;
+            if let Some(dir) = &a.out {
+                write_outputs(dir, &results)?;
+            }
+            let runs: Vec<RunResult> = results.iter().map(|r| r.0).collect();
+            TrialStats::of(&runs).print(
+                a.json,
+                &format!("{} on {robot} in rcssservermj", a.gait),
+                a.seed,
+            )
+        }
+    }
+}
+
+/// The evaluation protocol inside the server: the paper's, with no pushes (the protocol cannot
+/// push a robot).
+fn league_config() -> ExperimentConfig {
+    let mut cfg = ExperimentConfig::default();
+    cfg.noise.push_rate = 0.0;
+    cfg
+}
+
+fn serve(a: ServeArgs) -> Result<()> {
+    let mut server = Server::start(Duration::from_secs(60))?;
+    println!(
+        "rcssservermj listening: agent {} monitor {} (pid {})",
+        server.agent_addr(),
+        server.monitor_addr(),
+        server.pid().unwrap_or(0)
+    );
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let flag = stop.clone();
+    let _ = ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::SeqCst));
+    let start = Instant::now();
+    while !stop.load(std::sync::atomic::Ordering::SeqCst) {
+        if a.seconds
+            .is_some_and(|s| start.elapsed().as_secs_f64() >= s)
+        {
+            break;
+        }
+        if !server.is_alive() {
+            anyhow::bail!(
+                "the server stopped answering on its ports: {}",
+                server.log_tail(5)
+            );
+        }
+        std::thread::sleep(Duration::from_millis(500));
+    }
+    server.stop();
+    println!("server stopped");
+    Ok(())
+}
+
+/// Runs `n` trials of a gait on a league robot, in a given server or one of our own.
+pub fn trials(
+    robot: &str,
+    gait: &str,
+    n: usize,
+    seed: u64,
+    cfg: &ExperimentConfig,
+    server: &ServerArgs,
+) -> Result<(Vec<(RunResult, Trajectory)>, String)> {
+    anyhow::ensure!(n > 0, "--trials must be at least 1");
+    anyhow::ensure!(
+        server.timeout.is_finite() && server.timeout > 0.0,
+        "--timeout must be positive"
+    );
+    let robot = load_robot(robot)?;
+    rcss::trial::league_model(&robot)?;
+    let gait = load_gait(gait)?.gait();
+    let mut own = None;
+    let (agent, monitor) = match &server.server {
+        Some(addr) => {
+            let monitor = match &server.monitor {
+                Some(m) => m.clone(),
+                None => {
+                    let (host, port) = addr
+                        .rsplit_once(':')
+                        .and_then(|(h, p)| Some((h, p.parse::<u16>().ok()?)))
+                        .with_context(|| format!("--server {addr}: expected HOST:PORT"))?;
+                    format!("{host}:{}", port + 1)
+                }
+            };
+            (addr.clone(), monitor)
+        }
+        None => {
+            let s = Server::start(Duration::from_secs(60))?;
+            let addrs = (s.agent_addr(), s.monitor_addr());
+            own = Some(s);
+            addrs
+        }
+    };
+    let setup = TrialSetup {
+        timeout: Duration::from_secs_f64(server.timeout),
+        ..TrialSetup::default()
+    };
+    let mut session = Session::open(&robot, &agent, &monitor, setup)?;
+    let mut results = Vec::with_capacity(n);
+    for i in 0..n {
+        let mut rng = stream(seed, 0, i as u64);
+        let mut log = Trajectory::default();
+        let r = session
+            .run_trial(&gait, cfg, &mut rng, Some(&mut log))
+            .with_context(|| format!("trial {i}"))?;
+        results.push((r, log));
+    }
+    session.close();
+    if let Some(mut s) = own {
+        s.stop();
+    }
+    Ok((results, robot.name().to_string()))
+}
