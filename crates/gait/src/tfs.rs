@@ -110,6 +110,16 @@ pub enum KneeVariant {
     Smooth,
 }
 
+impl KneeVariant {
+    /// `paper` or `smooth`.
+    pub fn name(self) -> &'static str {
+        match self {
+            KneeVariant::Paper => "paper",
+            KneeVariant::Smooth => "smooth",
+        }
+    }
+}
+
 impl FromStr for KneeVariant {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, Self::Err> {

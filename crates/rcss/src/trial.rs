@@ -9,7 +9,7 @@ use crate::perception::Perception;
 use gait::Gait;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
-use sim::experiment::{ExperimentConfig, RunResult, Trajectory};
+use sim::experiment::{ExperimentConfig, RunResult, Trajectory, settle_drift};
 use sim::noise::uniform;
 use sim::robot::{LEAGUE_PREFIX, Robot};
 use std::time::Duration;
@@ -187,6 +187,7 @@ impl<'r> Session<'r> {
                 self.setup.unum
             )));
         }
+        let shift = robot.posture_shift(&gait.initial_posture());
         let mut gait = *gait;
         gait.startup.settle_s = cfg.settle_s;
         gait.startup.move_s = gait.startup.move_s.min(cfg.settle_s);
@@ -203,8 +204,8 @@ impl<'r> Session<'r> {
             if tick == settle_ticks {
                 let (p, _) = self.torso()?;
                 (x0, y0) = (p[0], p[1]);
-                let drift = ((x0 - start[0]).powi(2) + (y0 - start[1]).powi(2)).sqrt();
-                if drift > cfg.posture_drift {
+                let moved = [x0 - start[0], y0 - start[1]];
+                if settle_drift(moved, shift, yaw.to_radians()) > cfg.posture_drift {
                     result.unstable = true;
                     break;
                 }

@@ -4,8 +4,8 @@
 //! posture, walk for 20 s with the three-step amplitude ramp, stop early when the fall rule fires.
 //! Score D = (x − x0) − |y − y0| + 0.1·Δt − ΣP, where (x0, y0) is the torso position when walking
 //! starts, (x, y) where it ends, Δt the seconds walked without falling, and the punishments
-//! P1 = 50 (fell), P2 = 80 (fell or failed to hold the posture while settling: the torso drifted more
-//! than `posture_drift` horizontally), P3 = 60 (stayed in place: x − x0 below `stayed_threshold`).
+//! P1 = 50 (fell), P2 = 80 (fell or failed to hold the posture while settling: the torso ended
+//! more than `posture_drift` horizontally from where the posture puts it over the planted feet), P3 = 60 (stayed in place: x − x0 below `stayed_threshold`).
 //! A run whose simulation diverges (NaN/Inf state or MuJoCo's bad-acceleration warning) is scored as
 //! a fall. One **evaluation** is the mean over `runs` runs, each with its own noise stream.
 
@@ -40,7 +40,8 @@ pub struct ExperimentConfig {
     pub stayed_punishment: f64,
     /// Forward progress (m) below which P3 applies.
     pub stayed_threshold: f64,
-    /// Horizontal torso drift (m) during settling above which the posture counts as not held (P2).
+    /// Horizontal torso drift (m) during settling, beyond the shift the posture itself causes
+    /// ([`Robot::posture_shift`]), above which the posture counts as not held (P2).
     pub posture_drift: f64,
     /// Evaluation noise.
     pub noise: NoiseConfig,
@@ -248,6 +249,14 @@ impl Delay {
     }
 }
 
+/// How far (m) the torso's settling displacement `moved` (world frame) is from the shift the
+/// posture causes (`shift`, robot frame, rotated by the heading `yaw`, rad).
+pub fn settle_drift(moved: [f64; 2], shift: [f64; 2], yaw: f64) -> f64 {
+    let (s, c) = yaw.sin_cos();
+    let expect = [c * shift[0] - s * shift[1], s * shift[0] + c * shift[1]];
+    (moved[0] - expect[0]).hypot(moved[1] - expect[1])
+}
+
 impl RunResult {
     /// A run that has not started: nothing walked, nothing punished.
     pub fn empty() -> RunResult {
@@ -300,6 +309,7 @@ pub fn run_once<M: mujoco_rs::wrappers::mj_model::traits::ModelType>(
     gait.startup.settle_s = cfg.settle_s;
     gait.startup.move_s = gait.startup.move_s.min(cfg.settle_s);
     let rest_gait = robot.rest_gait();
+    let shift = robot.posture_shift(&gait.initial_posture());
     let mut servo = ServoState::default();
     servo.reset(robot.actuated.iter().map(|a| a.rest));
     let mut targets = vec![0.0; nu];
@@ -325,8 +335,7 @@ pub fn run_once<M: mujoco_rs::wrappers::mj_model::traits::ModelType>(
         if tick == settle_ticks {
             let p = data.xpos()[torso];
             (x0, y0) = (p[0], p[1]);
-            let drift = ((x0 - start_xy[0]).powi(2) + (y0 - start_xy[1]).powi(2)).sqrt();
-            if drift > cfg.posture_drift {
+            if settle_drift([x0 - start_xy[0], y0 - start_xy[1]], shift, yaw) > cfg.posture_drift {
                 result.unstable = true;
                 break;
             }

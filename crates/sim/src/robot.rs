@@ -636,6 +636,34 @@ impl Robot {
         })
     }
 
+    /// How far the torso moves horizontally (robot frame, m) when the robot goes from its rest
+    /// pose to `posture` with its soles where they were: crouching with planted feet shifts the
+    /// torso by several centimetres, which is not a failure to hold the posture.
+    pub fn posture_shift(&self, posture: &JointTargets) -> [f64; 2] {
+        let feet = [GaitJoint::LeftAnkleRoll, GaitJoint::RightAnkleRoll].map(|j| {
+            let qpos = self.actuated[self.gait_map[j.index()].index].qpos;
+            let joint = (0..self.model.ffi().njnt as usize)
+                .find(|&k| self.model.jnt_qposadr()[k] as usize == qpos)
+                .expect("an actuated joint");
+            self.model.jnt_bodyid()[joint] as usize
+        });
+        let mut data = MjData::new(&self.model);
+        let mut rel = |targets: &JointTargets| {
+            self.place(&mut data, 0.0, 0.0, 0.0);
+            let mut q = vec![0.0; self.actuated.len()];
+            self.model_targets(targets, &mut q);
+            for (a, v) in self.actuated.iter().zip(&q) {
+                data.qpos_mut()[a.qpos] = v.clamp(a.range.0, a.range.1);
+            }
+            data.forward();
+            let (t, xpos) = (self.torso, data.xpos());
+            [0, 1].map(|k| xpos[t][k] - 0.5 * (xpos[feet[0]][k] + xpos[feet[1]][k]))
+        };
+        let at_rest = rel(&self.rest_gait());
+        let at_posture = rel(posture);
+        [at_posture[0] - at_rest[0], at_posture[1] - at_rest[1]]
+    }
+
     /// The `jointpos` sensor of a joint, if the model has one.
     pub fn joint_sensor(&self, joint: &str) -> Option<&str> {
         self.joint_sensors.get(joint).map(String::as_str)

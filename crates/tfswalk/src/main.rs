@@ -34,6 +34,9 @@ enum Command {
     /// Measure simulation throughput: bare mj_step against the full evaluator, and evaluations
     /// per second with 1 and all threads.
     Bench(cmd::bench::BenchArgs),
+    /// Plot and tabulate an optimization run: convergence, joint and X-Y trajectories (PNG and
+    /// SVG), report.md with Tables 5, 6 and 11.
+    Report(cmd::report::ReportArgs),
     /// Play and measure walks inside the RoboCup 3D league's server (rcssservermj; T1 and K1).
     #[command(subcommand)]
     Rcss(cmd::rcss::RcssCmd),
@@ -57,6 +60,7 @@ fn main() -> ExitCode {
         Command::Optimize(a) => cmd::optimize::run(a),
         Command::Bench(a) => cmd::bench::run(a),
         Command::Rcss(c) => cmd::rcss::run(c),
+        Command::Report(a) => cmd::report::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -5,5 +5,6 @@ pub mod gait;
 pub mod optim;
 pub mod optimize;
 pub mod rcss;
+pub mod report;
 pub mod robot;
 pub mod util;

@@ -61,6 +61,10 @@ pub struct OptimizeArgs {
     /// the CMA-ES mean starts there with step size --sigma0. Only with --algo cmaes.
     #[arg(long)]
     pub init: Option<String>,
+    /// Knee equation: paper (eq. 2 as printed, the reference) or smooth (a half-sine that starts
+    /// and ends at Ok; see the gait crate).
+    #[arg(long, default_value = "paper")]
+    pub knee: gait::KneeVariant,
     /// CMA-ES initial step size, as a fraction of each parameter's range.
     #[arg(long, default_value_t = 0.3)]
     pub sigma0: f64,
@@ -77,6 +81,7 @@ fn config_json(a: &OptimizeArgs, robot: &sim::Robot, exp: &ExperimentConfig) -> 
         "runs": a.runs,
         "seed": a.seed,
         "init": a.init,
+        "knee": a.knee.name(),
         "sigma0": a.sigma0,
         "search_space": robot.space,
         "experiment": exp,
@@ -103,6 +108,7 @@ fn fresh_optimizer(algo: Algo, bounds: Bounds, seed: u64, table9: bool) -> AnyOp
 struct Outputs {
     dir: PathBuf,
     model: Model,
+    knee: gait::KneeVariant,
     provenance: serde_json::Value,
     space: String,
 }
@@ -111,6 +117,7 @@ impl Outputs {
     fn best_gait(&self, best: &[f64]) -> GaitFile {
         let mut g = GaitFile::new(self.model, Params::from_vector(self.model, best));
         g.space = gait::SearchSpace::named(&self.space).map(|s| s.name);
+        g.knee = self.knee;
         g.provenance = Some(self.provenance.clone());
         g
     }
@@ -288,8 +295,9 @@ pub fn optimize(a: &OptimizeArgs, stop: &AtomicBool) -> Result<Outcome> {
     let evaluator = Evaluator::new(robot.clone(), exp, a.threads);
     let provenance = json!({
         "command": format!(
-            "tfswalk optimize --robot {} --model {} --algo {} --evals {} --runs {} --seed {}{}",
+            "tfswalk optimize --robot {} --model {} --algo {} --evals {} --runs {} --seed {}{}{}",
             a.robot, a.model.name(), a.algo.name(), a.evals, a.runs, a.seed,
+            if a.knee == gait::KneeVariant::Paper { String::new() } else { format!(" --knee {}", a.knee.name()) },
             a.init.as_ref().map(|i| format!(" --init {i} --sigma0 {}", a.sigma0)).unwrap_or_default()
         ),
         "seed": a.seed,
@@ -298,6 +306,7 @@ pub fn optimize(a: &OptimizeArgs, stop: &AtomicBool) -> Result<Outcome> {
     let mut outputs = Outputs {
         dir: dir.clone(),
         model: a.model,
+        knee: a.knee,
         provenance,
         space: robot.space.name.clone(),
     };
@@ -323,6 +332,7 @@ pub fn optimize(a: &OptimizeArgs, stop: &AtomicBool) -> Result<Outcome> {
         start_evals: state.evaluations,
     };
     let model = a.model;
+    let knee = a.knee;
     let seed = a.seed;
     let started = Instant::now();
     let mut index = state.evaluations as u64;
@@ -333,7 +343,10 @@ pub fn optimize(a: &OptimizeArgs, stop: &AtomicBool) -> Result<Outcome> {
             |batch| {
                 let gaits: Vec<gait::Gait> = batch
                     .iter()
-                    .map(|x| gait::Gait::new(model, Params::from_vector(model, x)))
+                    .map(|x| gait::Gait {
+                        knee,
+                        ..gait::Gait::new(model, Params::from_vector(model, x))
+                    })
                     .collect();
                 let evs = evaluator.evaluate_batch(&gaits, seed, index);
                 index += batch.len() as u64;

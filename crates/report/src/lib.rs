@@ -1,0 +1,12 @@
+//! Reports: line charts written as PNG and SVG with an embedded font (DejaVu Sans, so the output
+//! is the same on every machine and needs no system font libraries), and Markdown tables.
+//!
+//! * [`plot`] — one chart type ([`plot::Chart`]: titled, labelled axes with units, a legend, line
+//!   or point series) rendered to both formats.
+//! * [`table`] — Markdown tables.
+
+pub mod plot;
+pub mod table;
+
+pub use plot::{Chart, PlotError, Series, SeriesStyle};
+pub use table::markdown_table;

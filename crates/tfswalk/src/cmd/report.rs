@@ -1,0 +1,285 @@
+//! `tfswalk report DIR`: the plots and tables of an optimization run — convergence (the paper's
+//! Figs. 5–6), the best walk's joint trajectories (Fig. 11), the X–Y torso paths of its evaluation
+//! trials (Fig. 9) — and `report.md` with Tables 5, 6 and 11 in the paper's layout.
+
+use super::evaluate::{TrialStats, trials_csv};
+use super::robot::load_robot;
+use super::util::write_atomic;
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use gait::{GAIT_JOINTS, Gait, GaitFile};
+use report::{Chart, Series, SeriesStyle, markdown_table};
+use sim::{Evaluator, ExperimentConfig, RunResult, Trajectory};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// `tfswalk report` flags.
+#[derive(Args)]
+pub struct ReportArgs {
+    /// A directory written by `tfswalk optimize`.
+    pub dir: PathBuf,
+    /// Evaluation trials of the best walk (the Table 11 protocol) for the X–Y plot and table.
+    #[arg(long, default_value_t = 50)]
+    pub trials: usize,
+    /// Seed of the evaluation trials.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Worker threads (0 = one per core).
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+}
+
+/// One row of history.csv: evaluations so far and the best fitness so far.
+pub fn read_history(dir: &Path) -> Result<Vec<(usize, f64)>> {
+    let path = dir.join("history.csv");
+    let text = std::fs::read_to_string(&path).with_context(|| {
+        format!(
+            "{} (is this a `tfswalk optimize` directory?)",
+            path.display()
+        )
+    })?;
+    let mut rows = Vec::new();
+    for (i, line) in text.lines().enumerate().skip(1) {
+        let mut f = line.split(',');
+        let parse = |v: Option<&str>| v.and_then(|v| v.parse::<f64>().ok());
+        let (_, evals, best) = (f.next(), parse(f.next()), parse(f.next()));
+        match (evals, best) {
+            (Some(e), Some(b)) => rows.push((e as usize, b)),
+            _ => bail!("{} line {}: malformed row", path.display(), i + 1),
+        }
+    }
+    Ok(rows)
+}
+
+/// The evaluation at which the final best fitness was first reached (Table 5's "evaluations").
+pub fn evaluations_to_best(history: &[(usize, f64)]) -> usize {
+    let best = history.last().map_or(f64::NAN, |h| h.1);
+    history.iter().find(|h| h.1 >= best).map_or(0, |h| h.0)
+}
+
+/// Best fitness against evaluations, one line per run.
+pub fn convergence_chart(title: &str, runs: &[(String, Vec<(usize, f64)>)]) -> Chart {
+    Chart {
+        title: title.into(),
+        x_label: "evaluations".into(),
+        y_label: "best fitness D (eq. 9, m)".into(),
+        series: runs
+            .iter()
+            .map(|(label, h)| Series {
+                label: label.clone(),
+                points: h.iter().map(|&(e, f)| (e as f64, f)).collect(),
+                style: SeriesStyle::Line,
+            })
+            .collect(),
+        equal_axes: false,
+    }
+}
+
+/// The left side's commanded joint angles over two periods of steady walking (after the ramp).
+pub fn joints_chart(title: &str, gait: &Gait) -> Chart {
+    let t0 = 2.0 * gait.period();
+    let n = 400;
+    let samples: Vec<(f64, [f64; gait::NUM_GAIT_JOINTS])> = (0..=n)
+        .map(|i| {
+            let t = 2.0 * gait.period() * i as f64 / n as f64;
+            (t, gait.targets(t0 + t))
+        })
+        .collect();
+    Chart {
+        title: title.into(),
+        x_label: "time in the cycle (s)".into(),
+        y_label: "joint angle (rad)".into(),
+        series: GAIT_JOINTS
+            .iter()
+            .enumerate()
+            .filter(|(_, j)| j.name().starts_with("left_"))
+            .map(|(k, j)| Series {
+                label: j.name().into(),
+                points: samples.iter().map(|(t, q)| (*t, q[k])).collect(),
+                style: SeriesStyle::Line,
+            })
+            .collect(),
+        equal_axes: false,
+    }
+}
+
+/// The torso's X–Y path in each trial, relative to where walking started.
+pub fn xy_chart(title: &str, trials: &[(RunResult, Trajectory)], settle_s: f64) -> Chart {
+    Chart {
+        title: title.into(),
+        x_label: "x, forward (m)".into(),
+        y_label: "y, left (m)".into(),
+        series: trials
+            .iter()
+            .map(|(_, tr)| {
+                let start =
+                    tr.t.iter()
+                        .position(|&t| t >= settle_s)
+                        .map_or([0.0, 0.0], |i| [tr.torso[i][0], tr.torso[i][1]]);
+                Series {
+                    label: String::new(),
+                    points: tr
+                        .t
+                        .iter()
+                        .zip(&tr.torso)
+                        .filter(|(t, _)| **t >= settle_s)
+                        .map(|(_, p)| (p[0] - start[0], p[1] - start[1]))
+                        .collect(),
+                    style: SeriesStyle::Line,
+                }
+            })
+            .collect(),
+        equal_axes: true,
+    }
+}
+
+/// Table 11's row of a walk.
+pub fn table11_row(name: &str, s: &TrialStats) -> Vec<String> {
+    vec![
+        name.into(),
+        format!("{:.2}", s.x_mean),
+        format!("{:.2}", s.x_sd),
+        format!("{:.2}", s.y_abs_mean),
+        format!("{:.2}", s.y_abs_sd),
+        format!("{:.2}", s.time_mean),
+        format!("{:.2}", s.time_sd),
+        format!("{}/{}", s.falls, s.trials),
+    ]
+}
+
+/// Table 11's header.
+pub const TABLE11: [&str; 8] = [
+    "walk",
+    "X mean (m)",
+    "X sd",
+    "|Y| mean (m)",
+    "|Y| sd",
+    "time mean (s)",
+    "time sd",
+    "falls",
+];
+
+/// Table 6's layout: one column per walk, one row per parameter.
+pub fn table6(walks: &[(String, GaitFile)]) -> String {
+    let mut header = vec![""];
+    header.extend(walks.iter().map(|(n, _)| n.as_str()));
+    let rows = gait::model::ALL_PARAMS
+        .iter()
+        .map(|p| {
+            let mut r = vec![p.name().to_string()];
+            for (_, g) in walks {
+                r.push(if g.model.params().contains(p) {
+                    format!("{:.3}", g.params.get(*p))
+                } else {
+                    "–".into()
+                });
+            }
+            r
+        })
+        .collect::<Vec<_>>();
+    markdown_table(&header, &rows)
+}
+
+/// Runs `tfswalk report DIR`.
+pub fn run(a: ReportArgs) -> Result<()> {
+    let dir = &a.dir;
+    anyhow::ensure!(a.trials > 0, "--trials must be at least 1");
+    let config: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("config.json")).with_context(|| {
+            format!(
+                "{}/config.json (is this a `tfswalk optimize` directory?)",
+                dir.display()
+            )
+        })?,
+    )
+    .with_context(|| format!("{}/config.json", dir.display()))?;
+    let robot_arg = config["robot"]
+        .as_str()
+        .with_context(|| format!("{}/config.json: field 'robot' missing", dir.display()))?;
+    let label = format!(
+        "{} {} on {}",
+        config["algo"].as_str().unwrap_or("?").to_uppercase(),
+        config["model"].as_str().unwrap_or("?").to_uppercase(),
+        config["robot_name"].as_str().unwrap_or(robot_arg)
+    );
+    let history = read_history(dir)?;
+    let best = GaitFile::load(&dir.join("best_gait.json"))
+        .with_context(|| format!("{}/best_gait.json", dir.display()))?;
+    let robot = Arc::new(load_robot(robot_arg)?);
+    let exp: ExperimentConfig =
+        serde_json::from_value(config["experiment"].clone()).unwrap_or_default();
+    let written = [
+        convergence_chart(
+            &format!("Convergence: {label}"),
+            &[(label.clone(), history.clone())],
+        )
+        .write(&dir.join("convergence"))?,
+        joints_chart(
+            &format!("Joint trajectories of the best walk ({label})"),
+            &best.gait(),
+        )
+        .write(&dir.join("joints"))?,
+    ];
+    let ev = Evaluator::new(robot.clone(), exp.clone(), a.threads);
+    let trials = ev.trials(&best.gait(), a.trials, a.seed, 0);
+    let runs: Vec<RunResult> = trials.iter().map(|t| t.0).collect();
+    let stats = TrialStats::of(&runs);
+    let xy = xy_chart(
+        &format!("Torso X–Y paths, {} trials of 20 s ({label})", a.trials),
+        &trials,
+        exp.settle_s,
+    )
+    .write(&dir.join("xy"))?;
+    write_atomic(
+        &dir.join("evaluation.json"),
+        &serde_json::to_string_pretty(&stats)?,
+    )?;
+    write_atomic(&dir.join("evaluation_trials.csv"), &trials_csv(&runs))?;
+    let best_fitness = history.last().map_or(f64::NAN, |h| h.1);
+    let md = format!(
+        "# Report: {label}\n\n\
+         Run directory `{}`; command: `{}`.\n\n\
+         ## Table 5 layout — best walk performance\n\n{}\n\
+         ## Table 6 layout — best parameters\n\n{}\n\
+         ## Table 11 layout — {} independent 20 s trials of the best walk (seed {})\n\n{}\n\
+         ## Figures\n\n\
+         ![convergence](convergence.png) ![joints](joints.png) ![xy](xy.png)\n\n\
+         (also as SVG; trials in evaluation_trials.csv, statistics in evaluation.json)\n",
+        dir.display(),
+        best.provenance
+            .as_ref()
+            .and_then(|p| p["command"].as_str())
+            .unwrap_or("?"),
+        markdown_table(
+            &[
+                "algorithm",
+                "model",
+                "D",
+                "evaluations (to best)",
+                "evaluations (total)"
+            ],
+            &[vec![
+                config["algo"].as_str().unwrap_or("?").to_uppercase(),
+                config["model"].as_str().unwrap_or("?").to_uppercase(),
+                format!("{best_fitness:.2}"),
+                evaluations_to_best(&history).to_string(),
+                history.last().map_or(0, |h| h.0).to_string(),
+            ]]
+        ),
+        table6(&[(label.clone(), best.clone())]),
+        a.trials,
+        a.seed,
+        markdown_table(&TABLE11, &[table11_row(&label, &stats)]),
+    );
+    write_atomic(&dir.join("report.md"), &md)?;
+    println!("report for {label} in {}:", dir.display());
+    for p in written.iter().flatten().chain(xy.iter()) {
+        println!("  {}", p.display());
+    }
+    println!("  {}", dir.join("report.md").display());
+    println!(
+        "  best fitness {best_fitness:.3}; {} trials: x {:.2} ± {:.2} m, |y| {:.2} m, falls {}",
+        stats.trials, stats.x_mean, stats.x_sd, stats.y_abs_mean, stats.falls
+    );
+    Ok(())
+}
