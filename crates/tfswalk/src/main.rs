@@ -37,6 +37,9 @@ enum Command {
     /// Plot and tabulate an optimization run: convergence, joint and X-Y trajectories (PNG and
     /// SVG), report.md with Tables 5, 6 and 11.
     Report(cmd::report::ReportArgs),
+    /// Export a walk: joint tables (CSV, JSON) or a RoboBASIC program for the real Robonova-I,
+    /// with the paper's transfer adjustments (--scale 0.6, --period).
+    Export(cmd::export::ExportArgs),
     /// Play and measure walks inside the RoboCup 3D league's server (rcssservermj; T1 and K1).
     #[command(subcommand)]
     Rcss(cmd::rcss::RcssCmd),
@@ -61,6 +64,7 @@ fn main() -> ExitCode {
         Command::Bench(a) => cmd::bench::run(a),
         Command::Rcss(c) => cmd::rcss::run(c),
         Command::Report(a) => cmd::report::run(a),
+        Command::Export(a) => cmd::export::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

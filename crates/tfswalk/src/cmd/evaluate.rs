@@ -31,6 +31,12 @@ pub struct EvaluateArgs {
     /// backlash; default ranges in sim::noise).
     #[arg(long)]
     pub randomize: bool,
+    /// Multiply every amplitude (the paper's transfer used 0.6).
+    #[arg(long)]
+    pub scale: Option<f64>,
+    /// Override the period T (s).
+    #[arg(long)]
+    pub period: Option<f64>,
     /// Print one JSON object on stdout.
     #[arg(long)]
     pub json: bool,
@@ -105,7 +111,16 @@ pub fn trials_csv(runs: &[RunResult]) -> String {
 pub fn run_trials(a: &EvaluateArgs) -> Result<(Vec<(RunResult, Trajectory)>, String)> {
     anyhow::ensure!(a.trials > 0, "--trials must be at least 1");
     let robot = Arc::new(load_robot(&a.robot)?);
-    let gait = load_gait(&a.gait)?.gait();
+    let mut file = load_gait(&a.gait)?;
+    if let Some(s) = a.scale {
+        anyhow::ensure!(s.is_finite() && s >= 0.0, "--scale must be ≥ 0");
+        file.transfer.amplitude_scale = s;
+    }
+    if let Some(p) = a.period {
+        anyhow::ensure!(p.is_finite() && p > 0.0, "--period must be positive");
+        file.transfer.period = Some(p);
+    }
+    let gait = file.gait();
     let config = ExperimentConfig {
         randomization: a.randomize.then(Default::default),
         ..ExperimentConfig::default()

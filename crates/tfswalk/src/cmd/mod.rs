@@ -1,6 +1,7 @@
 //! One module per subcommand, plus the helpers they share.
 pub mod bench;
 pub mod evaluate;
+pub mod export;
 pub mod gait;
 pub mod optim;
 pub mod optimize;
