@@ -226,7 +226,7 @@ fn robobasic(
     let delay_ms = (1000.0 * dt).round().max(1.0) as u32;
     let period = gait.period();
     // Start-up: settling plus the 3-step (1.5-period) ramp, then one period that loops.
-    let ramp_end = gait.startup.settle_s + gait.startup.ramp_steps as f64 * period / 2.0;
+    let ramp_end = gait.startup.settle_s + gait.startup.ramp_steps * period / 2.0;
     let startup_frames = (ramp_end * a.rate).ceil() as usize;
     let loop_frames = (period * a.rate).round().max(1.0) as usize;
     let loop_start = startup_frames as f64 * dt;
