@@ -32,6 +32,6 @@ pub mod tfs;
 
 pub use file::{GaitFile, GaitFileError, Transfer};
 pub use model::{Model, Param, Params};
-pub use preset::{PRESETS, preset};
+pub use preset::{LEARNED, PRESETS, preset, preset_names};
 pub use space::{Bound, ParamError, SearchSpace};
 pub use tfs::{GAIT_JOINTS, Gait, GaitJoint, JointTargets, KneeVariant, NUM_GAIT_JOINTS, StartUp};

@@ -78,8 +78,26 @@ pub const PRESETS: &[Preset] = &[
     },
 ];
 
+/// The best walk this project found for each robot, shipped as `learned:<robot>` presets: gait
+/// files (with the command, seed and commit that produced them in `provenance`) kept next to the
+/// robot under `robots/<robot>/learned.json`.
+pub const LEARNED: &[(&str, &str)] = &[];
+
+/// Every preset name: the paper's and the learned ones.
+pub fn preset_names() -> Vec<&'static str> {
+    PRESETS
+        .iter()
+        .map(|p| p.name)
+        .chain(LEARNED.iter().map(|l| l.0))
+        .collect()
+}
+
 /// The gait file of a built-in preset, or `None` for an unknown name.
 pub fn preset(name: &str) -> Option<GaitFile> {
+    if let Some((_, json)) = LEARNED.iter().find(|l| l.0 == name) {
+        // Checked by the tests below: a bundled learned walk always parses.
+        return Some(GaitFile::from_json(json).expect("a valid bundled learned walk"));
+    }
     PRESETS.iter().find(|p| p.name == name).map(|p| {
         let mut g = GaitFile::new(p.model, Params::from_vector(p.model, p.values));
         g.space = Some(p.space.to_string());
@@ -107,5 +125,9 @@ mod tests {
             assert!(preset(p.name).is_some());
         }
         assert!(preset("paper:nope").is_none());
+        for (name, _) in LEARNED {
+            let g = preset(name).unwrap();
+            assert!(g.provenance.is_some(), "{name} records how it was made");
+        }
     }
 }

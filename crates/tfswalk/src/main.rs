@@ -40,6 +40,9 @@ enum Command {
     /// Export a walk: joint tables (CSV, JSON) or a RoboBASIC program for the real Robonova-I,
     /// with the paper's transfer adjustments (--scale 0.6, --period).
     Export(cmd::export::ExportArgs),
+    /// Reproduce the paper's study on our models (six Robonova-I and two Nao optimizations, 50-trial
+    /// evaluations, reproduction.md with our numbers beside the paper's); --quick for a small one.
+    Reproduce(cmd::reproduce::ReproduceArgs),
     /// Play and measure walks inside the RoboCup 3D league's server (rcssservermj; T1 and K1).
     #[command(subcommand)]
     Rcss(cmd::rcss::RcssCmd),
@@ -65,6 +68,7 @@ fn main() -> ExitCode {
         Command::Rcss(c) => cmd::rcss::run(c),
         Command::Report(a) => cmd::report::run(a),
         Command::Export(a) => cmd::export::run(a),
+        Command::Reproduce(a) => cmd::reproduce::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -32,7 +32,11 @@ fn fails(args: &[&str], needle: &str) {
     // One line of message (clap adds its usual "For more information, try '--help'." hint).
     let lines = err
         .lines()
-        .filter(|l| !l.trim().is_empty() && !l.starts_with("For more information"))
+        .filter(|l| {
+            !l.trim().is_empty()
+                && !l.starts_with("For more information")
+                && !l.trim_start().starts_with("[possible values")
+        })
         .count();
     assert_eq!(lines, 1, "one line: {err}");
 }
@@ -258,4 +262,145 @@ fn robots_and_stand() {
     let out = ok(&["stand", "--robot", "robonova", "--seconds", "3", "--json"]);
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(v["fell"], false);
+}
+
+/// Width and height from a PNG's IHDR chunk.
+fn png_size(p: &Path) -> (u32, u32) {
+    let b = std::fs::read(p).unwrap();
+    assert_eq!(&b[1..4], b"PNG", "{} is a PNG", p.display());
+    (
+        u32::from_be_bytes(b[16..20].try_into().unwrap()),
+        u32::from_be_bytes(b[20..24].try_into().unwrap()),
+    )
+}
+
+#[test]
+fn optimize_writes_its_report_and_report_rewrites_it() {
+    let dir = tmp("report");
+    let d = dir.to_str().unwrap();
+    ok(&[
+        "optimize",
+        "--robot",
+        "robonova",
+        "--model",
+        "cm",
+        "--algo",
+        "pso",
+        "--evals",
+        "20",
+        "--runs",
+        "1",
+        "--report-trials",
+        "3",
+        "--out",
+        d,
+        "--json",
+    ]);
+    for f in ["convergence", "joints", "xy"] {
+        let png = dir.join(format!("{f}.png"));
+        assert_eq!(png_size(&png), (1000, 650), "{f}");
+        assert!(
+            std::fs::metadata(&png).unwrap().len() > 5000,
+            "{f}.png has content"
+        );
+        assert!(read(&dir.join(format!("{f}.svg"))).contains("<svg"));
+    }
+    let md = read(&dir.join("report.md"));
+    assert!(md.contains("Table 5") && md.contains("Table 6") && md.contains("Table 11"));
+    let out = ok(&["report", d, "--trials", "2"]);
+    assert!(out.contains("report.md"));
+    let ev: serde_json::Value = serde_json::from_str(&read(&dir.join("evaluation.json"))).unwrap();
+    assert_eq!(ev["trials"], 2);
+    fails(&["report", "/no/such/run"], "config.json");
+}
+
+#[test]
+fn export_writes_csv_json_and_robobasic_within_servo_range() {
+    let dir = tmp("export");
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("w.csv");
+    ok(&[
+        "export",
+        "paper:robonova-am-pso",
+        "--format",
+        "csv",
+        "--rate",
+        "20",
+        "--seconds",
+        "2",
+        "--out",
+        csv.to_str().unwrap(),
+    ]);
+    let text = read(&csv);
+    let header = text.lines().next().unwrap();
+    assert_eq!(header.split(',').count(), 13);
+    assert!(header.starts_with("t,left_hip_pitch,left_knee,left_ankle_pitch"));
+    // 1.5 s settling + 2 s walking at 20 Hz, both ends included.
+    assert_eq!(text.lines().count(), 1 + 71);
+    let json = ok(&[
+        "export",
+        "paper:nao-cm-pso",
+        "--format",
+        "json",
+        "--seconds",
+        "1",
+    ]);
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(v["joints"].as_array().unwrap().len(), 12);
+    assert_eq!(
+        v["t"].as_array().unwrap().len(),
+        v["targets"].as_array().unwrap().len()
+    );
+    for scale in ["1.0", "0.6"] {
+        let bas = ok(&[
+            "export",
+            "paper:robonova-cm-pso",
+            "--format",
+            "robobasic",
+            "--scale",
+            scale,
+        ]);
+        assert!(bas.contains("GOTO WALK_LOOP") && bas.contains("PTP ALLON"));
+        let mut n = 0;
+        for line in bas.lines().filter(|l| l.starts_with("MOVE G6")) {
+            for v in line.split(',').skip(1) {
+                let u: f64 = v.trim().parse().unwrap();
+                assert!((10.0..=190.0).contains(&u), "{line}");
+                n += 1;
+            }
+        }
+        assert!(n > 100, "many servo values");
+    }
+    fails(
+        &["export", "paper:robonova-cm-pso", "--format", "gif"],
+        "gif",
+    );
+    fails(
+        &["export", "paper:robonova-cm-pso", "--rate", "0"],
+        "--rate",
+    );
+    fails(&["export", "no-such-gait"], "neither a file nor a preset");
+}
+
+#[test]
+fn reproduce_quick_writes_the_comparison() {
+    let dir = tmp("reproduce");
+    ok(&["reproduce", "--quick", "--out", dir.to_str().unwrap()]);
+    let md = read(&dir.join("reproduction.md"));
+    for needle in [
+        "Table 5",
+        "Table 6",
+        "Table 10",
+        "Table 11",
+        "Arm swing",
+        "sideways",
+    ] {
+        assert!(md.contains(needle), "{needle}");
+    }
+    assert_eq!(
+        png_size(&dir.join("convergence-robonova-pso.png")),
+        (1000, 650)
+    );
+    // Restartable: a second call reuses the finished optimizations.
+    ok(&["reproduce", "--quick", "--out", dir.to_str().unwrap()]);
 }

@@ -4,7 +4,7 @@ use super::robot::load_robot;
 use super::util::{load_gait, write_atomic};
 use anyhow::{Context, Result};
 use clap::Args;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use sim::{Evaluator, ExperimentConfig, RunResult, Trajectory};
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -46,7 +46,7 @@ pub struct EvaluateArgs {
 }
 
 /// Statistics of a set of trials, in the layout of the paper's Table 11.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct TrialStats {
     /// Number of trials.
     pub trials: usize,

@@ -7,5 +7,6 @@ pub mod optim;
 pub mod optimize;
 pub mod rcss;
 pub mod report;
+pub mod reproduce;
 pub mod robot;
 pub mod util;

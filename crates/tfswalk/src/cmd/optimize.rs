@@ -2,7 +2,8 @@
 //!
 //! DIR receives `config.json` (the exact configuration), `checkpoint.json` (after every
 //! generation, written atomically), `history.csv` (best-so-far per generation), `best_gait.json`
-//! (the best walk, with its provenance) and `summary.json`. `--resume` continues a run in DIR
+//! (the best walk, with its provenance), `summary.json` and, at the end, the report of
+//! `tfswalk report` (plots, `report.md`, `evaluation.json`). `--resume` continues a run in DIR
 //! bit-identically; Ctrl-C stops after the generation in flight with the checkpoint written.
 
 use super::robot::load_robot;
@@ -65,6 +66,10 @@ pub struct OptimizeArgs {
     /// and ends at Ok; see the gait crate).
     #[arg(long, default_value = "paper")]
     pub knee: gait::KneeVariant,
+    /// Evaluation trials of the best walk for the report written at the end (plots, report.md;
+    /// see `tfswalk report`); 0 = no report.
+    #[arg(long, default_value_t = 50)]
+    pub report_trials: usize,
     /// CMA-ES initial step size, as a fraction of each parameter's range.
     #[arg(long, default_value_t = 0.3)]
     pub sigma0: f64,
@@ -378,6 +383,15 @@ pub fn optimize(a: &OptimizeArgs, stop: &AtomicBool) -> Result<Outcome> {
             "interrupted": interrupted,
         }))?,
     )?;
+    if !interrupted && a.report_trials > 0 {
+        super::report::run(super::report::ReportArgs {
+            dir: dir.clone(),
+            trials: a.report_trials,
+            seed: a.seed,
+            threads: a.threads,
+            quiet: a.json,
+        })?;
+    }
     Ok(Outcome {
         best_fitness,
         evaluations: state.evaluations,

@@ -27,6 +27,9 @@ pub struct ReportArgs {
     /// Worker threads (0 = one per core).
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
+    /// Print nothing (the files are still written).
+    #[arg(long)]
+    pub quiet: bool,
 }
 
 /// One row of history.csv: evaluations so far and the best fitness so far.
@@ -272,6 +275,9 @@ pub fn run(a: ReportArgs) -> Result<()> {
         markdown_table(&TABLE11, &[table11_row(&label, &stats)]),
     );
     write_atomic(&dir.join("report.md"), &md)?;
+    if a.quiet {
+        return Ok(());
+    }
     println!("report for {label} in {}:", dir.display());
     for p in written.iter().flatten().chain(xy.iter()) {
         println!("  {}", p.display());

@@ -11,7 +11,7 @@ pub fn load_gait(arg: &str) -> Result<GaitFile> {
     }
     let path = Path::new(arg);
     if !path.exists() {
-        let names: Vec<_> = gait::PRESETS.iter().map(|p| p.name).collect();
+        let names = gait::preset_names();
         bail!(
             "gait '{arg}' is neither a file nor a preset (presets: {})",
             names.join(", ")
