@@ -115,6 +115,9 @@ pub struct Trajectory {
     pub torso: Vec<[f64; 7]>,
     /// Measured gait-joint angles (rad, gait conventions), in `GAIT_JOINTS` order.
     pub joints: Vec<[f64; NUM_GAIT_JOINTS]>,
+    /// The actuator controls applied in each period (`data.ctrl`), for replay and benchmarks.
+    #[serde(skip)]
+    pub ctrl: Vec<Vec<f64>>,
 }
 
 impl Trajectory {
@@ -398,6 +401,9 @@ pub fn run_once<M: mujoco_rs::wrappers::mj_model::traits::ModelType>(
             } else {
                 xfrc[..3].copy_from_slice(&[0.0; 3]);
             }
+        }
+        if let Some(log) = log.as_deref_mut() {
+            log.ctrl.push(data.ctrl().to_vec());
         }
         for _ in 0..robot.control_steps {
             data.step();

@@ -16,22 +16,24 @@ pub struct BenchArgs {
     /// Batch size for the evaluations-per-second figures.
     #[arg(long, default_value_t = 8)]
     batch: usize,
+    /// Timing repetitions (the fastest of each loop is kept).
+    #[arg(long, default_value_t = 3)]
+    repeats: usize,
     /// Print one JSON object.
     #[arg(long)]
     json: bool,
 }
 
 /// Runs `tfswalk bench`. The walk measured is the robot's default gait with zero amplitudes
-/// (holding its initial posture), so that no run ends early and every run costs the full 21.5 s.
+/// (holding its initial posture), so that no run ends early and every run costs the full 21.5 s;
+/// the bare loop replays the very controls the evaluator applied (see `sim::bench::throughput`).
 pub fn run(a: BenchArgs) -> Result<()> {
     anyhow::ensure!(a.batch > 0, "--batch must be at least 1");
     let robot = Arc::new(load_robot(&a.robot)?);
     let mut g = super::util::load_gait(super::robot::default_gait(&robot))?.gait();
     g.params = g.params.scale_amplitudes(0.0);
-    // Warm up caches and the allocator.
-    sim::bench::bare_step_rate(&robot, &g, 2.0);
-    let bare = sim::bench::bare_step_rate(&robot, &g, 60.0);
-    let evaluator = sim::bench::evaluator_rate(robot.clone(), &g, 3);
+    let t = sim::bench::throughput(robot.clone(), &g, 3, a.repeats);
+    let (bare, evaluator) = (t.bare, t.evaluator);
     let one = sim::bench::evals_per_second(robot.clone(), &g, a.batch, 1);
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let all = sim::bench::evals_per_second(robot.clone(), &g, a.batch, threads);

@@ -1,0 +1,125 @@
+//! Against the real league server (rcssservermj from the project's venv): start it, connect, hold
+//! a stance, walk, stop it. And the client's behaviour with broken servers (fake ones here).
+use rcss::{AgentClient, RcssError, Server, Session, TrialSetup};
+use sim::experiment::{ExperimentConfig, Trajectory};
+use sim::robot::Robot;
+use std::io::Write;
+use std::net::TcpListener;
+use std::time::{Duration, Instant};
+
+/// The league robot and server are installed by scripts/setup-rcss.sh; without them this test
+/// fails loudly instead of passing silently.
+fn t1() -> Robot {
+    Robot::load("t1").unwrap_or_else(|e| {
+        panic!("LEAGUE SERVER VENV MISSING — run scripts/setup-rcss.sh (./dev test does): {e}")
+    })
+}
+
+#[test]
+fn real_server_holds_a_stance_then_walks_forward_without_falling() {
+    let robot = t1();
+    let mut server = Server::start(Duration::from_secs(60)).unwrap_or_else(|e| {
+        panic!("LEAGUE SERVER COULD NOT START — run scripts/setup-rcss.sh: {e}")
+    });
+    assert!(server.is_alive());
+    let mut session = Session::open(
+        &robot,
+        &server.agent_addr(),
+        &server.monitor_addr(),
+        TrialSetup::default(),
+    )
+    .expect("connect and init T1");
+    // 2 s holding the initial posture (settling), then 4 s of walking.
+    let cfg = ExperimentConfig {
+        settle_s: 2.0,
+        walk_s: 4.0,
+        ..ExperimentConfig::default()
+    };
+    let gait = gait::preset("learned:t1").expect("the learned:t1 preset").gait();
+    let mut rng = sim::noise::stream(1, 0, 0);
+    let mut log = Trajectory::default();
+    let r = session
+        .run_trial(&gait, &cfg, &mut rng, Some(&mut log))
+        .expect("a trial in the server");
+    assert!(!r.unstable, "held the stance: {r:?}");
+    assert!(!r.fell, "stayed up while walking: {r:?}");
+    assert!(r.x > 0.03, "moved forward: {r:?}");
+    let min_z = log.torso.iter().map(|p| p[2]).fold(f64::INFINITY, f64::min);
+    assert!(min_z > robot.spec.fall.min_height, "torso stayed up: {min_z}");
+    // Joint states came back by sensor name for every gait joint.
+    assert!(log.joints.iter().flatten().all(|q| q.is_finite()));
+    session.close();
+    assert!(server.is_alive(), "our disconnect did not crash the server");
+    server.stop();
+    assert!(!server.is_alive());
+}
+
+#[test]
+fn unreachable_server_is_a_clear_error() {
+    let port = TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port();
+    let e = AgentClient::connect(&format!("127.0.0.1:{port}"), Duration::from_secs(1))
+        .err()
+        .unwrap();
+    assert!(matches!(e, RcssError::Connect { .. }), "{e}");
+    assert!(e.to_string().contains("cannot connect"));
+}
+
+/// A fake server that accepts one client and then does `behave` with the socket.
+fn fake(behave: fn(std::net::TcpStream)) -> String {
+    let l = TcpListener::bind("127.0.0.1:0").unwrap();
+    let addr = l.local_addr().unwrap().to_string();
+    std::thread::spawn(move || {
+        if let Ok((s, _)) = l.accept() {
+            behave(s);
+        }
+    });
+    addr
+}
+
+#[test]
+fn a_server_that_closes_stalls_or_sends_garbage_gives_an_error_not_a_hang() {
+    let closes = fake(|s| drop(s));
+    let mut c = AgentClient::connect(&closes, Duration::from_secs(2)).unwrap();
+    let e = c.init("T1", "A", 1).err().unwrap();
+    assert!(e.to_string().contains("closed the connection"), "{e}");
+
+    let stalls = fake(|s| {
+        std::thread::sleep(Duration::from_secs(3));
+        drop(s)
+    });
+    let mut c = AgentClient::connect(&stalls, Duration::from_millis(300)).unwrap();
+    let t = Instant::now();
+    let e = c.init("T1", "A", 1).err().unwrap();
+    assert!(matches!(e, RcssError::Timeout), "{e}");
+    assert!(t.elapsed() < Duration::from_secs(2));
+
+    let garbage = fake(|mut s| {
+        let _ = s.write_all(&[0xff, 0xff, 0xff, 0xff, b'x']);
+        std::thread::sleep(Duration::from_millis(500));
+    });
+    let mut c = AgentClient::connect(&garbage, Duration::from_secs(2)).unwrap();
+    let e = c.recv().err().unwrap();
+    assert!(matches!(e, RcssError::Frame(_)), "{e}");
+
+    let unbalanced = fake(|mut s| {
+        let msg = b"(time (now 1.0)(GS";
+        let _ = s.write_all(&(msg.len() as u32).to_be_bytes());
+        let _ = s.write_all(msg);
+        std::thread::sleep(Duration::from_millis(500));
+    });
+    let mut c = AgentClient::connect(&unbalanced, Duration::from_secs(2)).unwrap();
+    assert!(matches!(c.recv(), Err(RcssError::Frame(_))));
+}
+
+#[test]
+fn effectors_are_validated_against_the_robot_before_connecting() {
+    let robot = t1();
+    let ok: Vec<String> = robot.actuated.iter().map(|a| a.effector.clone()).collect();
+    assert!(ok.contains(&"lle1".to_string()) && ok.contains(&"te1".to_string()));
+    rcss::trial::validate_effectors(&robot, &ok).unwrap();
+    let e = rcss::trial::validate_effectors(&robot, &["lle9".into()]).unwrap_err();
+    assert!(e.to_string().contains("lle9") && e.to_string().contains("lle1"), "{e}");
+    // The K1 has no waist: sending te1 to it would shut the server down.
+    let k1 = Robot::load("k1").unwrap();
+    assert!(rcss::trial::validate_effectors(&k1, &["te1".into()]).is_err());
+}
