@@ -14,13 +14,7 @@ use std::time::{Duration, Instant};
 /// Where the `rcssservermj` program is: `$TFSWALK_VENV/bin`, `./.venv/bin`, this checkout's
 /// `.venv/bin` (where `scripts/setup-rcss.sh` installs it), else the PATH.
 pub fn find_server() -> Result<PathBuf, RcssError> {
-    let mut venvs: Vec<PathBuf> = Vec::new();
-    if let Ok(v) = std::env::var("TFSWALK_VENV") {
-        venvs.push(v.into());
-    }
-    venvs.push(".venv".into());
-    venvs.push(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../.venv"));
-    for v in &venvs {
+    for v in &sim::robot::venv_candidates() {
         let p = v.join("bin/rcssservermj");
         if p.is_file() {
             // Absolute: the server runs in a directory of its own.

@@ -225,16 +225,10 @@ impl<'r> Session<'r> {
                 log.torso.push([p[0], p[1], p[2], q[0], q[1], q[2], q[3]]);
                 log.joints.push(self.gait_angles());
             }
-            if p[2] < fall.min_height || up < fall.min_up {
-                if walking {
-                    result.fell = true;
-                } else {
-                    result.unstable = true;
-                }
+            let fallen = p[2] < fall.min_height || up < fall.min_up;
+            let walked = (tick + 1).saturating_sub(settle_ticks) as f64 * CYCLE;
+            if result.after_tick(fallen, walking, walked) {
                 break;
-            }
-            if walking {
-                result.time = (tick + 1 - settle_ticks) as f64 * CYCLE;
             }
         }
         if !result.unstable {

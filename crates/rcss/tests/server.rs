@@ -35,7 +35,9 @@ fn real_server_holds_a_stance_then_walks_forward_without_falling() {
         walk_s: 4.0,
         ..ExperimentConfig::default()
     };
-    let gait = gait::preset("learned:t1").expect("the learned:t1 preset").gait();
+    let gait = gait::preset("learned:t1")
+        .expect("the learned:t1 preset")
+        .gait();
     let mut rng = sim::noise::stream(1, 0, 0);
     let mut log = Trajectory::default();
     let r = session
@@ -45,7 +47,10 @@ fn real_server_holds_a_stance_then_walks_forward_without_falling() {
     assert!(!r.fell, "stayed up while walking: {r:?}");
     assert!(r.x > 0.03, "moved forward: {r:?}");
     let min_z = log.torso.iter().map(|p| p[2]).fold(f64::INFINITY, f64::min);
-    assert!(min_z > robot.spec.fall.min_height, "torso stayed up: {min_z}");
+    assert!(
+        min_z > robot.spec.fall.min_height,
+        "torso stayed up: {min_z}"
+    );
     // Joint states came back by sensor name for every gait joint.
     assert!(log.joints.iter().flatten().all(|q| q.is_finite()));
     session.close();
@@ -56,7 +61,11 @@ fn real_server_holds_a_stance_then_walks_forward_without_falling() {
 
 #[test]
 fn unreachable_server_is_a_clear_error() {
-    let port = TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port();
+    let port = TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port();
     let e = AgentClient::connect(&format!("127.0.0.1:{port}"), Duration::from_secs(1))
         .err()
         .unwrap();
@@ -118,7 +127,10 @@ fn effectors_are_validated_against_the_robot_before_connecting() {
     assert!(ok.contains(&"lle1".to_string()) && ok.contains(&"te1".to_string()));
     rcss::trial::validate_effectors(&robot, &ok).unwrap();
     let e = rcss::trial::validate_effectors(&robot, &["lle9".into()]).unwrap_err();
-    assert!(e.to_string().contains("lle9") && e.to_string().contains("lle1"), "{e}");
+    assert!(
+        e.to_string().contains("lle9") && e.to_string().contains("lle1"),
+        "{e}"
+    );
     // The K1 has no waist: sending te1 to it would shut the server down.
     let k1 = Robot::load("k1").unwrap();
     assert!(rcss::trial::validate_effectors(&k1, &["te1".into()]).is_err());

@@ -32,7 +32,15 @@ pub fn throughput(robot: Arc<Robot>, gait: &Gait, runs: usize, repeats: usize) -
     let mut data = MjData::new(&robot.model);
     let mut log = crate::Trajectory::default();
     let mut rng = crate::noise::stream(1, 0, 0);
-    crate::experiment::run_once(&robot, &mut data, gait, &cfg, &mut rng, None, Some(&mut log));
+    crate::experiment::run_once(
+        &robot,
+        &mut data,
+        gait,
+        &cfg,
+        &mut rng,
+        None,
+        Some(&mut log),
+    );
     let ticks = log.ctrl.len();
     let simulated = (runs * ticks * robot.control_steps) as f64 * robot.model.opt().timestep;
     let ev = Evaluator::new(robot.clone(), cfg, 1);

@@ -261,6 +261,23 @@ pub fn settle_drift(moved: [f64; 2], shift: [f64; 2], yaw: f64) -> f64 {
 }
 
 impl RunResult {
+    /// Books one control period: a fall while walking is P1, while settling P2; otherwise the
+    /// time walked so far is `walked_s`. Returns true when the run must stop.
+    pub fn after_tick(&mut self, fallen: bool, walking: bool, walked_s: f64) -> bool {
+        if fallen {
+            if walking {
+                self.fell = true;
+            } else {
+                self.unstable = true;
+            }
+            return true;
+        }
+        if walking {
+            self.time = walked_s;
+        }
+        false
+    }
+
     /// A run that has not started: nothing walked, nothing punished.
     pub fn empty() -> RunResult {
         RunResult {
@@ -428,16 +445,12 @@ pub fn run_once<M: mujoco_rs::wrappers::mj_model::traits::ModelType>(
             );
             result.diverged = true;
         }
-        if fallen {
-            if walking {
-                result.fell = true;
-            } else {
-                result.unstable = true;
-            }
+        if result.after_tick(
+            fallen,
+            walking,
+            (tick + 1).saturating_sub(settle_ticks) as f64 * period,
+        ) {
             break;
-        }
-        if walking {
-            result.time = (tick + 1 - settle_ticks) as f64 * period;
         }
     }
     if !result.unstable {

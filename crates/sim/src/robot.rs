@@ -257,12 +257,7 @@ pub fn league_robots_dir() -> Result<PathBuf, String> {
     if let Ok(dir) = std::env::var("TFSWALK_RCSSSMJ") {
         return Ok(PathBuf::from(dir));
     }
-    let mut venvs: Vec<PathBuf> = Vec::new();
-    if let Ok(v) = std::env::var("TFSWALK_VENV") {
-        venvs.push(v.into());
-    }
-    venvs.push(".venv".into());
-    venvs.push(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../.venv"));
+    let venvs = venv_candidates();
     for venv in &venvs {
         let Ok(libs) = std::fs::read_dir(venv.join("lib")) else {
             continue;
@@ -283,6 +278,18 @@ pub fn league_robots_dir() -> Result<PathBuf, String> {
             .collect::<Vec<_>>()
             .join(", ")
     ))
+}
+
+/// The venvs where the league package may be installed, in order: `$TFSWALK_VENV`, `./.venv`, this
+/// checkout's `.venv`.
+pub fn venv_candidates() -> Vec<PathBuf> {
+    let mut venvs: Vec<PathBuf> = Vec::new();
+    if let Ok(v) = std::env::var("TFSWALK_VENV") {
+        venvs.push(v.into());
+    }
+    venvs.push(".venv".into());
+    venvs.push(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../.venv"));
+    venvs
 }
 
 /// Compiles a league robot (`T1`, `K1`) from the installed package into the league's world.

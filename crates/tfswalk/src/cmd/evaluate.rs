@@ -112,14 +112,7 @@ pub fn run_trials(a: &EvaluateArgs) -> Result<(Vec<(RunResult, Trajectory)>, Str
     anyhow::ensure!(a.trials > 0, "--trials must be at least 1");
     let robot = Arc::new(load_robot(&a.robot)?);
     let mut file = load_gait(&a.gait)?;
-    if let Some(s) = a.scale {
-        anyhow::ensure!(s.is_finite() && s >= 0.0, "--scale must be ≥ 0");
-        file.transfer.amplitude_scale = s;
-    }
-    if let Some(p) = a.period {
-        anyhow::ensure!(p.is_finite() && p > 0.0, "--period must be positive");
-        file.transfer.period = Some(p);
-    }
+    super::util::apply_transfer(&mut file, a.scale, a.period)?;
     let gait = file.gait();
     let config = ExperimentConfig {
         randomization: a.randomize.then(Default::default),

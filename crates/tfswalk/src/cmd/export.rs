@@ -154,14 +154,7 @@ pub fn run(a: ExportArgs) -> Result<()> {
         "--seconds must be positive"
     );
     let mut file = load_gait(&a.gait)?;
-    if let Some(s) = a.scale {
-        anyhow::ensure!(s.is_finite() && s >= 0.0, "--scale must be ≥ 0");
-        file.transfer.amplitude_scale = s;
-    }
-    if let Some(p) = a.period {
-        anyhow::ensure!(p.is_finite() && p > 0.0, "--period must be positive");
-        file.transfer.period = Some(p);
-    }
+    super::util::apply_transfer(&mut file, a.scale, a.period)?;
     let gait = file.gait();
     let rest = [0.0; NUM_GAIT_JOINTS];
     let settle = gait.startup.settle_s;

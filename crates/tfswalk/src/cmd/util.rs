@@ -29,3 +29,16 @@ pub fn write_atomic(path: &Path, text: &str) -> Result<()> {
     std::fs::write(&tmp, text).with_context(|| format!("cannot write {}", tmp.display()))?;
     std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))
 }
+
+/// Applies the transfer flags `--scale` (every amplitude ×) and `--period` (T override) to a walk.
+pub fn apply_transfer(file: &mut GaitFile, scale: Option<f64>, period: Option<f64>) -> Result<()> {
+    if let Some(s) = scale {
+        anyhow::ensure!(s.is_finite() && s >= 0.0, "--scale must be ≥ 0");
+        file.transfer.amplitude_scale = s;
+    }
+    if let Some(p) = period {
+        anyhow::ensure!(p.is_finite() && p > 0.0, "--period must be positive");
+        file.transfer.period = Some(p);
+    }
+    Ok(())
+}
