@@ -87,7 +87,7 @@ fn fake(behave: fn(std::net::TcpStream)) -> String {
 
 #[test]
 fn a_server_that_closes_stalls_or_sends_garbage_gives_an_error_not_a_hang() {
-    let closes = fake(|s| drop(s));
+    let closes = fake(drop);
     let mut c = AgentClient::connect(&closes, Duration::from_secs(2)).unwrap();
     let e = c.init("T1", "A", 1).err().unwrap();
     assert!(e.to_string().contains("closed the connection"), "{e}");
