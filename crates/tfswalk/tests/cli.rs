@@ -253,6 +253,56 @@ fn bad_input_fails_cleanly() {
         &["evaluate", "--gait", g.to_str().unwrap()],
         "missing field 'parameters.A'",
     );
+    // A walk of another model as the start point.
+    fails(
+        &[
+            "optimize",
+            "--model",
+            "sm",
+            "--algo",
+            "cmaes",
+            "--init",
+            "paper:robonova-cm-pso",
+            "--out",
+            tmp("init-model").to_str().unwrap(),
+        ],
+        "a cm walk, but --model is sm",
+    );
+    // A corrupt checkpoint.
+    let corrupt = tmp("corrupt");
+    std::fs::create_dir_all(&corrupt).unwrap();
+    std::fs::write(corrupt.join("checkpoint.json"), "{not json").unwrap();
+    fails(
+        &["optimize", "--resume", "--out", corrupt.to_str().unwrap()],
+        "checkpoint",
+    );
+    // The league commands: a robot that is not a league robot, an unreachable server.
+    fails(
+        &[
+            "rcss",
+            "play",
+            "--robot",
+            "robonova",
+            "--gait",
+            "paper:robonova-am-pso",
+        ],
+        "not a league robot",
+    );
+    fails(
+        &[
+            "rcss",
+            "evaluate",
+            "--robot",
+            "t1",
+            "--gait",
+            "learned:t1",
+            "--server",
+            "127.0.0.1:9",
+            "--timeout",
+            "1",
+        ],
+        "cannot connect",
+    );
 }
 
 #[test]
