@@ -143,6 +143,7 @@ fn evaluate_prints_the_table_11_keys() {
         4
     );
     assert!(dir.join("trajectories/trial_002.csv").exists());
+    assert_eq!(png_size(&dir.join("xy.png")), (1000, 650));
 }
 
 fn read(p: &Path) -> String {

@@ -31,6 +31,10 @@ pub struct EvaluateArgs {
     /// backlash; default ranges in sim::noise).
     #[arg(long)]
     pub randomize: bool,
+    /// Turn the random pushes off (the league server cannot push a robot; compare with
+    /// `tfswalk rcss evaluate` this way).
+    #[arg(long)]
+    pub no_push: bool,
     /// Multiply every amplitude (the paper's transfer used 0.6).
     #[arg(long)]
     pub scale: Option<f64>,
@@ -114,10 +118,13 @@ pub fn run_trials(a: &EvaluateArgs) -> Result<(Vec<(RunResult, Trajectory)>, Str
     let mut file = load_gait(&a.gait)?;
     super::util::apply_transfer(&mut file, a.scale, a.period)?;
     let gait = file.gait();
-    let config = ExperimentConfig {
+    let mut config = ExperimentConfig {
         randomization: a.randomize.then(Default::default),
         ..ExperimentConfig::default()
     };
+    if a.no_push {
+        config.noise.push_rate = 0.0;
+    }
     let ev = Evaluator::new(robot.clone(), config, a.threads);
     Ok((
         ev.trials(&gait, a.trials, a.seed, 0),
@@ -125,8 +132,12 @@ pub fn run_trials(a: &EvaluateArgs) -> Result<(Vec<(RunResult, Trajectory)>, Str
     ))
 }
 
-/// Writes trials.csv and trajectories into `dir`.
-pub fn write_outputs(dir: &std::path::Path, results: &[(RunResult, Trajectory)]) -> Result<()> {
+/// Writes trials.csv, the trajectories and the X–Y plot (`xy.png`, `xy.svg`) into `dir`.
+pub fn write_outputs(
+    dir: &std::path::Path,
+    results: &[(RunResult, Trajectory)],
+    title: &str,
+) -> Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let runs: Vec<RunResult> = results.iter().map(|r| r.0).collect();
     write_atomic(&dir.join("trials.csv"), &trials_csv(&runs))?;
@@ -135,6 +146,8 @@ pub fn write_outputs(dir: &std::path::Path, results: &[(RunResult, Trajectory)])
     for (i, (_, t)) in results.iter().enumerate() {
         write_atomic(&tdir.join(format!("trial_{i:03}.csv")), &t.to_csv())?;
     }
+    let settle = ExperimentConfig::default().settle_s;
+    super::report::xy_chart(title, results, settle).write(&dir.join("xy"))?;
     Ok(())
 }
 
@@ -144,7 +157,11 @@ pub fn run(a: EvaluateArgs) -> Result<()> {
     let runs: Vec<RunResult> = results.iter().map(|r| r.0).collect();
     let s = TrialStats::of(&runs);
     if let Some(dir) = &a.out {
-        write_outputs(dir, &results)?;
+        let title = format!(
+            "Torso X–Y paths: {} on {robot}, {} trials",
+            a.gait, a.trials
+        );
+        write_outputs(dir, &results, &title)?;
     }
     s.print(a.json, &format!("{} on {robot}", a.gait), a.seed)
 }

@@ -138,7 +138,11 @@ pub fn run(c: RcssCmd) -> Result<()> {
                 &a.server,
             )?;
             if let Some(dir) = &a.out {
-                write_outputs(dir, &results)?;
+                let title = format!(
+                    "Torso X–Y paths in rcssservermj: {} on {robot}, {} trials",
+                    a.gait, a.trials
+                );
+                write_outputs(dir, &results, &title)?;
             }
             let runs: Vec<RunResult> = results.iter().map(|r| r.0).collect();
             TrialStats::of(&runs).print(
