@@ -81,10 +81,16 @@ pub const PRESETS: &[Preset] = &[
 /// The best walk this project found for each robot, shipped as `learned:<robot>` presets: gait
 /// files (with the command, seed and commit that produced them in `provenance`) kept next to the
 /// robot under `robots/<robot>/learned.json`.
-pub const LEARNED: &[(&str, &str)] = &[(
-    "learned:t1",
-    include_str!("../../../robots/t1/learned.json"),
-)];
+pub const LEARNED: &[(&str, &str)] = &[
+    (
+        "learned:t1",
+        include_str!("../../../robots/t1/learned.json"),
+    ),
+    (
+        "learned:k1",
+        include_str!("../../../robots/k1/learned.json"),
+    ),
+];
 
 /// Every preset name: the paper's and the learned ones.
 pub fn preset_names() -> Vec<&'static str> {
