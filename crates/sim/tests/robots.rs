@@ -183,3 +183,27 @@ fn broken_mjcf_and_malformed_toml_are_clear_errors() {
         .to_string();
     assert!(e.contains("robot.toml"), "{e}");
 }
+
+/// The league's PD law lives in the model: kp on each `<effector>_pos` actuator (gain kp, bias
+/// −kp·q), kd on `<effector>_vel` (gain kd, bias −kd·q̇), from the robot file's gains.
+#[test]
+fn league_robots_carry_the_servers_pd_gains_and_world() {
+    let r = load("t1");
+    let id = |n: &str| {
+        r.model
+            .name_to_id(MjtObjBase::mjOBJ_ACTUATOR, n)
+            .unwrap_or_else(|| panic!("actuator {n}"))
+    };
+    let (gain, bias) = (r.model.actuator_gainprm(), r.model.actuator_biasprm());
+    assert_eq!(gain[id("lle1_pos")][0], 150.0);
+    assert_eq!(bias[id("lle1_pos")][1], -150.0);
+    assert_eq!(gain[id("lle1_vel")][0], 4.0);
+    assert_eq!(bias[id("lle1_vel")][2], -4.0);
+    assert_eq!(gain[id("lle4_pos")][0], 200.0);
+    assert_eq!(gain[id("he1_pos")][0], 40.0, "the default gains");
+    assert_eq!(r.model.opt().timestep, 0.005);
+    assert_eq!(r.control_steps, 4, "20 ms cycle = 4 substeps");
+    assert_eq!(r.actuated.len(), 23, "one controlled actuator per joint");
+    assert_eq!(r.actuated[0].effector, "he1");
+    assert_eq!(r.joint_sensor("Left_Hip_Pitch"), Some("q_llj1"));
+}
