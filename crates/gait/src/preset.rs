@@ -83,6 +83,10 @@ pub const PRESETS: &[Preset] = &[
 /// robot under `robots/<robot>/learned.json`.
 pub const LEARNED: &[(&str, &str)] = &[
     (
+        "learned:robonova",
+        include_str!("../../../robots/robonova/learned.json"),
+    ),
+    (
         "learned:t1",
         include_str!("../../../robots/t1/learned.json"),
     ),

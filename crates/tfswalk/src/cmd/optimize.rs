@@ -66,6 +66,10 @@ pub struct OptimizeArgs {
     /// and ends at Ok; see the gait crate).
     #[arg(long, default_value = "paper")]
     pub knee: gait::KneeVariant,
+    /// Domain randomization in every run (friction, masses, COM, servo strength/speed, latency,
+    /// offsets, backlash; default ranges in sim::noise): walks that survive transfer.
+    #[arg(long)]
+    pub randomize: bool,
     /// Evaluation trials of the best walk for the report written at the end (plots, report.md;
     /// see `tfswalk report`); 0 = no report.
     #[arg(long, default_value_t = 50)]
@@ -234,6 +238,7 @@ pub fn optimize(a: &OptimizeArgs, stop: &AtomicBool) -> Result<Outcome> {
     let ck_path = dir.join("checkpoint.json");
     let exp = ExperimentConfig {
         runs: a.runs,
+        randomization: a.randomize.then(Default::default),
         ..ExperimentConfig::default()
     };
     let config = config_json(a, &robot, &exp);
@@ -302,7 +307,8 @@ pub fn optimize(a: &OptimizeArgs, stop: &AtomicBool) -> Result<Outcome> {
         "command": format!(
             "tfswalk optimize --robot {} --model {} --algo {} --evals {} --runs {} --seed {}{}{}",
             a.robot, a.model.name(), a.algo.name(), a.evals, a.runs, a.seed,
-            if a.knee == gait::KneeVariant::Paper { String::new() } else { format!(" --knee {}", a.knee.name()) },
+            if a.knee == gait::KneeVariant::Paper { String::new() } else { format!(" --knee {}", a.knee.name()) }
+                + if a.randomize { " --randomize" } else { "" },
             a.init.as_ref().map(|i| format!(" --init {i} --sigma0 {}", a.sigma0)).unwrap_or_default()
         ),
         "seed": a.seed,

@@ -163,6 +163,7 @@ fn run_study(
             init: None,
             knee: gait::KneeVariant::Paper,
             report_trials: trials,
+            randomize: false,
             sigma0: 0.3,
         };
         eprintln!(
