@@ -87,6 +87,10 @@ pub const LEARNED: &[(&str, &str)] = &[
         include_str!("../../../robots/robonova/learned.json"),
     ),
     (
+        "learned:nao",
+        include_str!("../../../robots/nao/learned.json"),
+    ),
+    (
         "learned:t1",
         include_str!("../../../robots/t1/learned.json"),
     ),
