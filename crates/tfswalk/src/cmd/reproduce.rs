@@ -255,7 +255,9 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
         .write(&dir.join(&name))?;
         figures.push(name);
     }
-    let md = markdown(&a, &dir, evals, runs, trials, nao_evals, &out, &figures)?;
+    let md = markdown(
+        &a, &dir, evals, runs, trials, nao_evals, &out, &figures, &dir,
+    )?;
     write_atomic(&dir.join("reproduction.md"), &md)?;
     println!(
         "reproduction report: {}",
@@ -266,9 +268,28 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
         .clone()
         .or_else(|| (!a.quick).then(|| PathBuf::from("docs/reproduction.md")));
     if let Some(doc) = doc {
-        // Figures are referenced relative to the run directory.
+        // The document gets its own copy of the figures, beside it, so its links work in the
+        // repository (run directories are not committed).
+        let fig_dir = doc.with_extension("");
+        std::fs::create_dir_all(&fig_dir)
+            .with_context(|| format!("cannot create {}", fig_dir.display()))?;
+        for f in &figures {
+            for ext in ["png", "svg"] {
+                let name = format!("{f}.{ext}");
+                std::fs::copy(dir.join(&name), fig_dir.join(&name))
+                    .with_context(|| format!("cannot copy {name} to {}", fig_dir.display()))?;
+            }
+        }
+        let rel = PathBuf::from(fig_dir.file_name().unwrap_or_default());
+        let md = markdown(
+            &a, &dir, evals, runs, trials, nao_evals, &out, &figures, &rel,
+        )?;
         write_atomic(&doc, &md)?;
-        println!("also written to {}", doc.display());
+        println!(
+            "also written to {} (figures in {})",
+            doc.display(),
+            fig_dir.display()
+        );
     }
     Ok(())
 }
@@ -283,6 +304,7 @@ fn markdown(
     nao_evals: usize,
     out: &[Outcome],
     figures: &[String],
+    fig_dir: &Path,
 ) -> Result<String> {
     let mut md = format!(
         "# Reproduction of Máximo, Colombini & Ribeiro (2017) on tfswalk's models\n\n\
@@ -451,9 +473,11 @@ fn markdown(
         "- *CM deviates sideways less than SM* (Nao, mean |y| over the trials; the paper: −40%): CM {ycm:.2} m vs SM {ysm:.2} m — {}.\n",
         verdict(ycm < ysm)
     );
+    md += "\nEach verdict is read off the numbers above and nothing else; a walk that barely moves \
+           (x well under a metre) deviates little sideways for that reason alone.\n";
     md += "\n## Figures\n\n";
     for f in figures {
-        md += &format!("![{f}]({}/{f}.png)\n", dir.display());
+        md += &format!("![{f}]({}/{f}.png)\n", fig_dir.display());
     }
     Ok(md)
 }
