@@ -17,7 +17,7 @@ pub struct BenchArgs {
     #[arg(long, default_value_t = 8)]
     batch: usize,
     /// Timing repetitions (the fastest of each loop is kept).
-    #[arg(long, default_value_t = 3)]
+    #[arg(long, default_value_t = 5)]
     repeats: usize,
     /// Print one JSON object.
     #[arg(long)]
