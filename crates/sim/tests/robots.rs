@@ -1,6 +1,6 @@
 //! The bundled robots: mass and height against ROBOTS.md, posture holding with and without noise,
 //! the ankle rule in forward kinematics, and validation of robot description files.
-use gait::{GAIT_JOINTS, Gait, GaitJoint, Param, preset};
+use gait::{GAIT_JOINTS, Gait, GaitJoint, Model, Param, preset};
 use mujoco_rs::prelude::*;
 use sim::Robot;
 
@@ -86,18 +86,33 @@ fn ankle_rule_keeps_soles_parallel_to_torso_in_forward_kinematics() {
             let id = r.model.name_to_id(MjtObjBase::mjOBJ_JOINT, joint).unwrap();
             r.model.jnt_bodyid()[id] as usize
         });
-        let presets: &[&str] = if r.space.name == "table1" {
-            &[
+        // SM, AM and CM walks for every robot (the Nao's paper sets have no AM: its CM set read
+        // as AM, i.e. without the hip-roll sway).
+        let walks: Vec<(String, Gait)> = if r.space.name == "table1" {
+            [
                 "paper:robonova-sm-ga",
                 "paper:robonova-am-pso",
                 "paper:robonova-cm-pso",
             ]
+            .iter()
+            .map(|p| (p.to_string(), preset(p).unwrap().gait()))
+            .collect()
         } else {
-            &["paper:nao-sm-pso", "paper:nao-cm-pso"]
+            let cm = preset("paper:nao-cm-pso").unwrap().gait();
+            vec![
+                (
+                    "paper:nao-sm-pso".into(),
+                    preset("paper:nao-sm-pso").unwrap().gait(),
+                ),
+                (
+                    "paper:nao-cm-pso as AM".into(),
+                    Gait::new(Model::Am, cm.params),
+                ),
+                ("paper:nao-cm-pso".into(), cm),
+            ]
         };
         let mut data = MjData::new(&r.model);
-        for &pname in presets {
-            let g = preset(pname).unwrap().gait();
+        for (pname, g) in &walks {
             let t_start = 2.0 * g.period();
             for k in 0..60 {
                 let t = t_start + g.period() * k as f64 / 60.0;
