@@ -429,33 +429,38 @@ fn markdown(
             .expect("every combination is in the study")
     };
     md += "\n## The paper's qualitative claims, checked here\n\n";
-    let arm = [Algo::Ga, Algo::Pso].map(|al| {
-        (
-            d("robonova", al, Model::Am).best_d,
-            d("robonova", al, Model::Sm).best_d,
+    // D of model `better` against `worse` on the Robonova-I, for GA and PSO.
+    let pair = |better: Model, worse: Model| {
+        [Algo::Ga, Algo::Pso].map(|al| {
+            (
+                d("robonova", al, better).best_d,
+                d("robonova", al, worse).best_d,
+            )
+        })
+    };
+    let line = |claim: &str, p: [(f64, f64); 2], holds: bool, remark: &str| {
+        format!(
+            "- {claim}: GA {:.2} vs {:.2}, PSO {:.2} vs {:.2} — {}{remark}.\n",
+            p[0].0,
+            p[0].1,
+            p[1].0,
+            p[1].1,
+            verdict(holds)
         )
-    });
-    md += &format!(
-        "- *Arm swing improves the walk* (D of AM > SM, Robonova-I): GA {:.2} vs {:.2}, PSO {:.2} vs {:.2} — {}.\n",
-        arm[0].0,
-        arm[0].1,
-        arm[1].0,
-        arm[1].1,
-        verdict(arm.iter().all(|(am, sm)| am > sm))
+    };
+    let arm = pair(Model::Am, Model::Sm);
+    md += &line(
+        "*Arm swing improves the walk* (D of AM > SM, Robonova-I)",
+        arm,
+        arm.iter().all(|(am, sm)| am > sm),
+        "",
     );
-    let sway = [Algo::Ga, Algo::Pso].map(|al| {
-        (
-            d("robonova", al, Model::Cm).best_d,
-            d("robonova", al, Model::Am).best_d,
-        )
-    });
-    md += &format!(
-        "- *Coronal sway improves it further* (D of CM > AM): GA {:.2} vs {:.2}, PSO {:.2} vs {:.2} — {} (the paper itself saw it only with PSO).\n",
-        sway[0].0,
-        sway[0].1,
-        sway[1].0,
-        sway[1].1,
-        verdict(sway.iter().any(|(cm, am)| cm > am))
+    let sway = pair(Model::Cm, Model::Am);
+    md += &line(
+        "*Coronal sway improves it further* (D of CM > AM)",
+        sway,
+        sway.iter().any(|(cm, am)| cm > am),
+        " (the paper itself saw it only with PSO)",
     );
     let conv = [Algo::Ga, Algo::Pso]
         .map(|al| [Model::Sm, Model::Am, Model::Cm].map(|m| d("robonova", al, m).evals_to_best));
