@@ -10,6 +10,7 @@ use gait::Gait;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 use sim::experiment::{ExperimentConfig, RunResult, Trajectory, settle_drift};
+use sim::mujoco_rs::prelude::{MjData, MjModel};
 use sim::noise::uniform;
 use sim::robot::{LEAGUE_PREFIX, Robot};
 use std::time::Duration;
@@ -77,6 +78,8 @@ pub struct Session<'r> {
     setup: TrialSetup,
     gains: Vec<[f64; 2]>,
     last: Perception,
+    /// Scratch simulation state for the robot's forward kinematics (the posture's torso shift).
+    scratch: MjData<&'r MjModel>,
     /// Perceptions received so far.
     pub cycles: u64,
 }
@@ -107,6 +110,7 @@ impl<'r> Session<'r> {
             setup,
             gains,
             last,
+            scratch: MjData::new(&robot.model),
             cycles: 1,
         })
     }
@@ -187,7 +191,7 @@ impl<'r> Session<'r> {
                 self.setup.unum
             )));
         }
-        let shift = robot.posture_shift(&gait.initial_posture());
+        let shift = robot.posture_shift(&mut self.scratch, &gait.initial_posture());
         let mut gait = *gait;
         gait.startup.settle_s = cfg.settle_s;
         gait.startup.move_s = gait.startup.move_s.min(cfg.settle_s);

@@ -323,13 +323,14 @@ pub fn run_once<M: mujoco_rs::wrappers::mj_model::traits::ModelType>(
     let x_init = uniform(rng, [-noise.pose_xy, noise.pose_xy]);
     let y_init = uniform(rng, [-noise.pose_xy, noise.pose_xy]);
     let yaw = uniform(rng, [-noise.yaw_deg, noise.yaw_deg]).to_radians();
+    // The run's own data serves as scratch for the posture's forward kinematics, before placing.
+    let shift = robot.posture_shift(data, &gait.initial_posture());
     robot.place(data, x_init, y_init, yaw);
     data.forward();
     let mut gait = *gait;
     gait.startup.settle_s = cfg.settle_s;
     gait.startup.move_s = gait.startup.move_s.min(cfg.settle_s);
     let rest_gait = robot.rest_gait();
-    let shift = robot.posture_shift(&gait.initial_posture());
     let mut servo = ServoState::default();
     servo.reset(robot.actuated.iter().map(|a| a.rest));
     let mut targets = vec![0.0; nu];

@@ -19,5 +19,7 @@ pub mod stand;
 
 pub use batch::Evaluator;
 pub use experiment::{Evaluation, ExperimentConfig, RunResult, Trajectory};
+/// The MuJoCo bindings this crate is built on, for dependents that hold simulation state.
+pub use mujoco_rs;
 pub use noise::{DomainRandomization, NoiseConfig};
 pub use robot::{BUNDLED, Robot, RobotError};

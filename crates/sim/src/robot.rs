@@ -204,6 +204,8 @@ pub struct Robot {
     pub origin: String,
     /// Joint name → the name of its `jointpos` sensor (the league reports joints by these).
     pub joint_sensors: BTreeMap<String, String>,
+    /// The left and right sole bodies: the bodies the ankle roll joints move.
+    pub feet: [usize; 2],
 }
 
 /// A robot that ships with tfswalk: name, description text, model text.
@@ -629,7 +631,15 @@ impl Robot {
                 joint_sensors.insert(jname.to_string(), sname.to_string());
             }
         }
+        let feet = [GaitJoint::LeftAnkleRoll, GaitJoint::RightAnkleRoll].map(|j| {
+            let joint = &actuated[gait_map[j.index()].index].joint;
+            let id = model
+                .name_to_id(MjtObjBase::mjOBJ_JOINT, joint)
+                .expect("an actuated joint of the model");
+            model.jnt_bodyid()[id] as usize
+        });
         Ok(Robot {
+            feet,
             joint_sensors,
             spec,
             model,
@@ -646,17 +656,16 @@ impl Robot {
     /// How far the torso moves horizontally (robot frame, m) when the robot goes from its rest
     /// pose to `posture` with its soles where they were: crouching with planted feet shifts the
     /// torso by several centimetres, which is not a failure to hold the posture.
-    pub fn posture_shift(&self, posture: &JointTargets) -> [f64; 2] {
-        let feet = [GaitJoint::LeftAnkleRoll, GaitJoint::RightAnkleRoll].map(|j| {
-            let qpos = self.actuated[self.gait_map[j.index()].index].qpos;
-            let joint = (0..self.model.ffi().njnt as usize)
-                .find(|&k| self.model.jnt_qposadr()[k] as usize == qpos)
-                .expect("an actuated joint");
-            self.model.jnt_bodyid()[joint] as usize
-        });
-        let mut data = MjData::new(&self.model);
+    /// `data` (of this robot's model or a randomized copy) is scratch space: it is reset and left
+    /// in the posture.
+    pub fn posture_shift<M: mujoco_rs::wrappers::mj_model::traits::ModelType>(
+        &self,
+        data: &mut MjData<M>,
+        posture: &JointTargets,
+    ) -> [f64; 2] {
+        let feet = self.feet;
         let mut rel = |targets: &JointTargets| {
-            self.place(&mut data, 0.0, 0.0, 0.0);
+            self.place(data, 0.0, 0.0, 0.0);
             let mut q = vec![0.0; self.actuated.len()];
             self.model_targets(targets, &mut q);
             for (a, v) in self.actuated.iter().zip(&q) {

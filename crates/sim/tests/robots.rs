@@ -80,12 +80,8 @@ fn ankle_rule_keeps_soles_parallel_to_torso_in_forward_kinematics() {
     for &(name, ..) in FIGURES {
         let r = load(name);
         let torso = r.torso;
-        // The sole is the body that the ankle roll joint moves.
-        let feet = [GaitJoint::LeftAnkleRoll, GaitJoint::RightAnkleRoll].map(|j| {
-            let joint = &r.actuated[r.gait_map[j.index()].index].joint;
-            let id = r.model.name_to_id(MjtObjBase::mjOBJ_JOINT, joint).unwrap();
-            r.model.jnt_bodyid()[id] as usize
-        });
+        // The soles: the bodies the ankle roll joints move.
+        let feet = r.feet;
         // SM, AM and CM walks for every robot (the Nao's paper sets have no AM: its CM set read
         // as AM, i.e. without the hip-roll sway).
         let walks: Vec<(String, Gait)> = if r.space.name == "table1" {
