@@ -1,6 +1,6 @@
 //! The bundled robots: mass and height against ROBOTS.md, posture holding with and without noise,
 //! the ankle rule in forward kinematics, and validation of robot description files.
-use gait::{GAIT_JOINTS, Gait, GaitJoint, Model, Param, preset};
+use gait::{GAIT_JOINTS, Gait, Model, Param, preset};
 use mujoco_rs::prelude::*;
 use sim::Robot;
 
