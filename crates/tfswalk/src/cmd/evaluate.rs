@@ -18,15 +18,8 @@ pub struct EvaluateArgs {
     /// A gait file or preset (e.g. paper:robonova-cm-pso).
     #[arg(long)]
     pub gait: String,
-    /// Independent trials.
-    #[arg(long, default_value_t = 50)]
-    pub trials: usize,
-    /// Seed of the noise streams.
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
-    /// Worker threads (0 = one per core).
-    #[arg(long, default_value_t = 0)]
-    pub threads: usize,
+    #[command(flatten)]
+    pub run: TrialArgs,
     /// Turn domain randomization on (friction, masses, servo strength/speed, latency, offsets,
     /// backlash; default ranges in sim::noise).
     #[arg(long)]
@@ -47,6 +40,20 @@ pub struct EvaluateArgs {
     /// Also write trials.csv and one trajectory CSV per trial into this directory.
     #[arg(long)]
     pub out: Option<PathBuf>,
+}
+
+/// How a set of independent trials runs (shared by `evaluate` and `report`).
+#[derive(Args, Clone, Copy)]
+pub struct TrialArgs {
+    /// Independent 20 s trials (the Table 11 protocol).
+    #[arg(long, default_value_t = 50)]
+    pub trials: usize,
+    /// Seed of the trials' noise streams.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Worker threads (0 = one per core).
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
 }
 
 /// Statistics of a set of trials, in the layout of the paper's Table 11.
@@ -113,7 +120,7 @@ pub fn trials_csv(runs: &[RunResult]) -> String {
 
 /// Runs the trials and returns results with trajectories.
 pub fn run_trials(a: &EvaluateArgs) -> Result<(Vec<(RunResult, Trajectory)>, String)> {
-    anyhow::ensure!(a.trials > 0, "--trials must be at least 1");
+    anyhow::ensure!(a.run.trials > 0, "--trials must be at least 1");
     let robot = Arc::new(load_robot(&a.robot)?);
     let mut file = load_gait(&a.gait)?;
     super::util::apply_transfer(&mut file, a.scale, a.period)?;
@@ -125,9 +132,9 @@ pub fn run_trials(a: &EvaluateArgs) -> Result<(Vec<(RunResult, Trajectory)>, Str
     if a.no_push {
         config.noise.push_rate = 0.0;
     }
-    let ev = Evaluator::new(robot.clone(), config, a.threads);
+    let ev = Evaluator::new(robot.clone(), config, a.run.threads);
     Ok((
-        ev.trials(&gait, a.trials, a.seed, 0),
+        ev.trials(&gait, a.run.trials, a.run.seed, 0),
         robot.name().to_string(),
     ))
 }
@@ -159,11 +166,11 @@ pub fn run(a: EvaluateArgs) -> Result<()> {
     if let Some(dir) = &a.out {
         let title = format!(
             "Torso X–Y paths: {} on {robot}, {} trials",
-            a.gait, a.trials
+            a.gait, a.run.trials
         );
         write_outputs(dir, &results, &title)?;
     }
-    s.print(a.json, &format!("{} on {robot}", a.gait), a.seed)
+    s.print(a.json, &format!("{} on {robot}", a.gait), a.run.seed)
 }
 
 impl TrialStats {

@@ -392,9 +392,11 @@ pub fn optimize(a: &OptimizeArgs, stop: &AtomicBool) -> Result<Outcome> {
     if !interrupted && a.report_trials > 0 {
         super::report::run(super::report::ReportArgs {
             dir: dir.clone(),
-            trials: a.report_trials,
-            seed: a.seed,
-            threads: a.threads,
+            run: super::evaluate::TrialArgs {
+                trials: a.report_trials,
+                seed: a.seed,
+                threads: a.threads,
+            },
             quiet: a.json,
         })?;
     }

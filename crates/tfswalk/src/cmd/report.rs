@@ -2,7 +2,7 @@
 //! Figs. 5–6), the best walk's joint trajectories (Fig. 11), the X–Y torso paths of its evaluation
 //! trials (Fig. 9) — and `report.md` with Tables 5, 6 and 11 in the paper's layout.
 
-use super::evaluate::{TrialStats, trials_csv};
+use super::evaluate::{TrialArgs, TrialStats, trials_csv};
 use super::robot::load_robot;
 use super::util::write_atomic;
 use anyhow::{Context, Result, bail};
@@ -18,15 +18,9 @@ use std::sync::Arc;
 pub struct ReportArgs {
     /// A directory written by `tfswalk optimize`.
     pub dir: PathBuf,
-    /// Evaluation trials of the best walk (the Table 11 protocol) for the X–Y plot and table.
-    #[arg(long, default_value_t = 50)]
-    pub trials: usize,
-    /// Seed of the evaluation trials.
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
-    /// Worker threads (0 = one per core).
-    #[arg(long, default_value_t = 0)]
-    pub threads: usize,
+    /// The best walk's evaluation trials, for the X–Y plot and Table 11.
+    #[command(flatten)]
+    pub run: TrialArgs,
     /// Print nothing (the files are still written).
     #[arg(long)]
     pub quiet: bool,
@@ -186,7 +180,7 @@ pub fn table6(walks: &[(String, GaitFile)]) -> String {
 /// Runs `tfswalk report DIR`.
 pub fn run(a: ReportArgs) -> Result<()> {
     let dir = &a.dir;
-    anyhow::ensure!(a.trials > 0, "--trials must be at least 1");
+    anyhow::ensure!(a.run.trials > 0, "--trials must be at least 1");
     let config: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(dir.join("config.json")).with_context(|| {
             format!(
@@ -223,12 +217,12 @@ pub fn run(a: ReportArgs) -> Result<()> {
         )
         .write(&dir.join("joints"))?,
     ];
-    let ev = Evaluator::new(robot.clone(), exp.clone(), a.threads);
-    let trials = ev.trials(&best.gait(), a.trials, a.seed, 0);
+    let ev = Evaluator::new(robot.clone(), exp.clone(), a.run.threads);
+    let trials = ev.trials(&best.gait(), a.run.trials, a.run.seed, 0);
     let runs: Vec<RunResult> = trials.iter().map(|t| t.0).collect();
     let stats = TrialStats::of(&runs);
     let xy = xy_chart(
-        &format!("Torso X–Y paths, {} trials of 20 s ({label})", a.trials),
+        &format!("Torso X–Y paths, {} trials of 20 s ({label})", a.run.trials),
         &trials,
         exp.settle_s,
     )
@@ -270,8 +264,8 @@ pub fn run(a: ReportArgs) -> Result<()> {
             ]]
         ),
         table6(&[(label.clone(), best.clone())]),
-        a.trials,
-        a.seed,
+        a.run.trials,
+        a.run.seed,
         markdown_table(&TABLE11, &[table11_row(&label, &stats)]),
     );
     write_atomic(&dir.join("report.md"), &md)?;

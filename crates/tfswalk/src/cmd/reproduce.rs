@@ -181,9 +181,11 @@ fn run_study(
     if !eval_path.exists() {
         super::report::run(super::report::ReportArgs {
             dir: run_dir.clone(),
-            trials,
-            seed: a.seed,
-            threads: a.threads,
+            run: super::evaluate::TrialArgs {
+                trials,
+                seed: a.seed,
+                threads: a.threads,
+            },
             quiet: true,
         })?;
     }
