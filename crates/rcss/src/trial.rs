@@ -8,8 +8,7 @@ use crate::client::{AgentClient, JointCommand, MonitorClient};
 use crate::perception::Perception;
 use gait::Gait;
 use rand_chacha::ChaCha8Rng;
-use rand_distr::{Distribution, Normal};
-use sim::experiment::{ExperimentConfig, RunResult, Trajectory, settle_drift};
+use sim::experiment::{ExperimentConfig, RunResult, Trajectory, noisy_targets, settle_drift};
 use sim::mujoco_rs::prelude::{MjData, MjModel};
 use sim::noise::uniform;
 use sim::robot::{LEAGUE_PREFIX, Robot};
@@ -195,7 +194,6 @@ impl<'r> Session<'r> {
         let mut gait = *gait;
         gait.startup.settle_s = cfg.settle_s;
         gait.startup.move_s = gait.startup.move_s.min(cfg.settle_s);
-        let actuator_noise = Normal::new(0.0, noise.actuator_sd.max(0.0)).expect("finite sd");
         let settle_ticks = (cfg.settle_s / CYCLE).round() as usize;
         let walk_ticks = (cfg.walk_s / CYCLE).round() as usize;
         let (start, _) = self.torso()?;
@@ -214,13 +212,14 @@ impl<'r> Session<'r> {
                     break;
                 }
             }
-            robot.model_targets(&gait.command(&rest_gait, t), &mut targets);
-            for (v, a) in targets.iter_mut().zip(&robot.actuated) {
-                if noise.actuator_sd > 0.0 {
-                    *v += actuator_noise.sample(rng);
-                }
-                *v = v.clamp(a.range.0, a.range.1);
-            }
+            noisy_targets(
+                robot,
+                &gait.command(&rest_gait, t),
+                None,
+                noise.actuator_sd,
+                rng,
+                &mut targets,
+            );
             self.cycle(&targets)?;
             let (p, up) = self.torso()?;
             if let Some(log) = log.as_deref_mut() {

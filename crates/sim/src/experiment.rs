@@ -306,6 +306,33 @@ impl RunResult {
     }
 }
 
+/// One control tick's actuator targets: the gait command `cmd` mapped to the model (the other
+/// joints at rest), plus each joint's calibration offset (`offsets`, from domain randomization)
+/// and Gaussian actuator noise of standard deviation `actuator_sd` (drawn from `rng` in actuator
+/// order, none when it is 0), clamped to each actuator's range. The in-process evaluator and the
+/// league trial both build their targets here, so a walk meets the same noise in both.
+pub fn noisy_targets(
+    robot: &Robot,
+    cmd: &gait::JointTargets,
+    offsets: Option<&[f64]>,
+    actuator_sd: f64,
+    rng: &mut ChaCha8Rng,
+    targets: &mut [f64],
+) {
+    robot.model_targets(cmd, targets);
+    let noise = (actuator_sd > 0.0).then(|| Normal::new(0.0, actuator_sd).expect("finite sd"));
+    for (i, a) in robot.actuated.iter().enumerate() {
+        let mut v = targets[i];
+        if let Some(o) = offsets {
+            v += o[i];
+        }
+        if let Some(n) = &noise {
+            v += n.sample(rng);
+        }
+        targets[i] = v.clamp(a.range.0, a.range.1);
+    }
+}
+
 /// Runs one experiment on `data` (which belongs to the robot's model or a randomized copy).
 #[allow(clippy::too_many_arguments)]
 pub fn run_once<M: mujoco_rs::wrappers::mj_model::traits::ModelType>(
@@ -338,7 +365,6 @@ pub fn run_once<M: mujoco_rs::wrappers::mj_model::traits::ModelType>(
     let latency = dr.map_or(0, |d| d.latency);
     let speed_scale = dr.map_or(1.0, |d| d.speed);
     let mut delay = Delay::new(latency);
-    let actuator_noise = Normal::new(0.0, noise.actuator_sd.max(0.0)).expect("finite sd");
     let weight = robot.mass() * 9.81;
     let mut push_left = 0usize;
     let mut push = [0.0; 3];
@@ -361,18 +387,14 @@ pub fn run_once<M: mujoco_rs::wrappers::mj_model::traits::ModelType>(
                 break;
             }
         }
-        let cmd = gait.command(&rest_gait, t);
-        robot.model_targets(&cmd, &mut targets);
-        for (i, a) in robot.actuated.iter().enumerate() {
-            let mut v = targets[i];
-            if let Some(d) = dr {
-                v += d.offsets[i];
-            }
-            if noise.actuator_sd > 0.0 {
-                v += actuator_noise.sample(rng);
-            }
-            targets[i] = v.clamp(a.range.0, a.range.1);
-        }
+        noisy_targets(
+            robot,
+            &gait.command(&rest_gait, t),
+            dr.map(|d| d.offsets.as_slice()),
+            noise.actuator_sd,
+            rng,
+            &mut targets,
+        );
         let applied = delay.push(&targets);
         let qpos = data.qpos();
         servo.control(

@@ -203,8 +203,13 @@ pub fn run(a: ReportArgs) -> Result<()> {
     let best = GaitFile::load(&dir.join("best_gait.json"))
         .with_context(|| format!("{}/best_gait.json", dir.display()))?;
     let robot = Arc::new(load_robot(robot_arg)?);
-    let exp: ExperimentConfig =
-        serde_json::from_value(config["experiment"].clone()).unwrap_or_default();
+    let exp: ExperimentConfig = serde_json::from_value(
+        config
+            .get("experiment")
+            .with_context(|| format!("{}/config.json: field 'experiment' missing", dir.display()))?
+            .clone(),
+    )
+    .with_context(|| format!("{}/config.json: field 'experiment'", dir.display()))?;
     let written = [
         convergence_chart(
             &format!("Convergence: {label}"),
