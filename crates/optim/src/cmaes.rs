@@ -163,6 +163,13 @@ impl Cmaes {
         self.sigma = sigma;
     }
 
+    /// The distribution's mean in the box: the point CMA-ES itself believes best. Under noisy
+    /// fitness it is a steadier pick than the best single sample, which may owe its score to a
+    /// lucky noise draw.
+    pub fn mean(&self) -> Vec<f64> {
+        self.to_box(&self.mean)
+    }
+
     /// The current population size λ.
     pub fn population(&self) -> usize {
         self.k.lambda

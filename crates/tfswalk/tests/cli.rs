@@ -326,6 +326,70 @@ fn png_size(p: &Path) -> (u32, u32) {
 }
 
 #[test]
+fn select_stage_re_evaluates_the_bests_and_the_cmaes_mean() {
+    let dir = tmp("select");
+    let d = dir.to_str().unwrap();
+    let out = ok(&[
+        "optimize",
+        "--robot",
+        "robonova",
+        "--model",
+        "sm",
+        "--algo",
+        "cmaes",
+        "--evals",
+        "40",
+        "--runs",
+        "1",
+        "--seed",
+        "3",
+        "--report-trials",
+        "0",
+        "--select",
+        "3",
+        "--select-trials",
+        "4",
+        "--out",
+        d,
+        "--json",
+    ]);
+    let summary: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let picked = summary["selected_gait_file"]
+        .as_str()
+        .expect("selected_gait_file");
+    assert!(picked.ends_with("selected_gait.json"));
+    let csv = read(&dir.join("selection.csv"));
+    let rows: Vec<&str> = csv.lines().collect();
+    assert!(rows[0].starts_with(
+        "candidate,trials,x_mean,x_sd,y_abs_mean,time_mean,falls,fitness_mean,Oh,A,B,Ok,C,tau,T"
+    ));
+    // Up to 3 distinct best-so-far walks, plus the CMA-ES mean, each over 4 trials.
+    assert!(rows.len() >= 3 && rows.len() <= 5, "{csv}");
+    assert!(rows.last().unwrap().starts_with("cmaes-mean,4,"));
+    // The pick has the fewest falls of the table.
+    let falls: Vec<usize> = rows[1..]
+        .iter()
+        .map(|r| r.split(',').nth(6).unwrap().parse().unwrap())
+        .collect();
+    let g: serde_json::Value = serde_json::from_str(&read(Path::new(picked))).unwrap();
+    let sel = &g["provenance"]["selection"];
+    assert_eq!(
+        sel["stats"]["falls"].as_u64().unwrap() as usize,
+        *falls.iter().min().unwrap()
+    );
+    assert!(
+        g["provenance"]["command"]
+            .as_str()
+            .unwrap()
+            .contains("--select 3 --select-trials 4")
+    );
+    // The selected walk is a gait file like any other.
+    ok(&[
+        "evaluate", "--robot", "robonova", "--gait", picked, "--trials", "2", "--json",
+    ]);
+}
+
+#[test]
 fn optimize_writes_its_report_and_report_rewrites_it() {
     let dir = tmp("report");
     let d = dir.to_str().unwrap();

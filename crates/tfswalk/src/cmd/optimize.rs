@@ -77,6 +77,17 @@ pub struct OptimizeArgs {
     /// CMA-ES initial step size, as a fraction of each parameter's range.
     #[arg(long, default_value_t = 0.3)]
     pub sigma0: f64,
+    /// Selection stage, an addition beside the paper's protocol (0 = off): after the budget,
+    /// re-evaluate the last N distinct best-so-far walks (and, with cmaes, the final mean) over
+    /// --select-trials trials each, all with the same noise draws, and write the one with the
+    /// fewest falls, then the highest mean fitness, to selected_gait.json (the table of all of
+    /// them to selection.csv). A 3-run evaluation can be fooled by lucky draws; this cannot as
+    /// easily.
+    #[arg(long, default_value_t = 0)]
+    pub select: usize,
+    /// Trials per candidate of the selection stage (--select).
+    #[arg(long, default_value_t = 20)]
+    pub select_trials: usize,
 }
 
 /// The configuration stored with a run (compared on resume).
@@ -201,6 +212,101 @@ impl Observer for Progress {
     }
 }
 
+/// The noise index of the selection stage's trials: far above any evaluation index, so its
+/// draws are never an optimizer evaluation's, and the same for every candidate.
+const SELECT_STREAM: u64 = 1 << 40;
+
+/// One walk of the selection stage and its trial statistics.
+struct Candidate {
+    label: String,
+    x: Vec<f64>,
+    stats: super::evaluate::TrialStats,
+}
+
+/// The selection stage (`--select`): the last `n` distinct best-so-far walks of the history, plus
+/// the CMA-ES mean, each over `trials` trials with the same noise; the pick is the first by
+/// (falls, −mean fitness). Writes selection.csv and selected_gait.json; returns the pick's file.
+fn select(
+    a: &OptimizeArgs,
+    evaluator: &Evaluator,
+    opt: &AnyOptimizer,
+    state: &RunState,
+    outputs: &Outputs,
+) -> Result<PathBuf> {
+    // Each distinct best-so-far walk, labelled by the evaluation count at which it was found.
+    let mut distinct: Vec<(String, Vec<f64>)> = Vec::new();
+    for h in &state.history {
+        if distinct.last().is_none_or(|(_, x)| *x != h.best) {
+            distinct.push((format!("best@{}", h.evaluations), h.best.clone()));
+        }
+    }
+    let mut seeds = distinct.split_off(distinct.len().saturating_sub(a.select));
+    if let AnyOptimizer::Cmaes(c) = opt {
+        seeds.push(("cmaes-mean".to_string(), c.mean()));
+    }
+    let candidates: Vec<Candidate> = seeds
+        .into_iter()
+        .map(|(label, x)| {
+            let gait = gait::Gait {
+                knee: a.knee,
+                ..gait::Gait::new(a.model, Params::from_vector(a.model, &x))
+            };
+            let runs: Vec<sim::RunResult> = evaluator
+                .trials(&gait, a.select_trials, a.seed, SELECT_STREAM)
+                .into_iter()
+                .map(|r| r.0)
+                .collect();
+            let stats = super::evaluate::TrialStats::of(&runs);
+            Candidate { label, x, stats }
+        })
+        .collect();
+    let pick = candidates
+        .iter()
+        .min_by(|p, q| {
+            (p.stats.falls, -p.stats.fitness_mean)
+                .partial_cmp(&(q.stats.falls, -q.stats.fitness_mean))
+                .unwrap_or(std::cmp::Ordering::Equal)
+        })
+        .context("the selection stage has no candidate (empty history)")?;
+    let mut csv =
+        String::from("candidate,trials,x_mean,x_sd,y_abs_mean,time_mean,falls,fitness_mean");
+    for p in a.model.params() {
+        csv += &format!(",{}", p.name());
+    }
+    csv.push('\n');
+    for c in &candidates {
+        let s = &c.stats;
+        csv += &format!(
+            "{},{},{},{},{},{},{},{}",
+            c.label, s.trials, s.x_mean, s.x_sd, s.y_abs_mean, s.time_mean, s.falls, s.fitness_mean
+        );
+        for v in &c.x {
+            csv += &format!(",{v}");
+        }
+        csv.push('\n');
+    }
+    write_atomic(&outputs.dir.join("selection.csv"), &csv)?;
+    let mut file = outputs.best_gait(&pick.x);
+    if let Some(serde_json::Value::Object(p)) = &mut file.provenance {
+        if let Some(serde_json::Value::String(cmd)) = p.get_mut("command") {
+            *cmd += &format!(" --select {} --select-trials {}", a.select, a.select_trials);
+        }
+        p.insert(
+            "selection".into(),
+            json!({
+                "picked": pick.label,
+                "candidates": candidates.len(),
+                "trials": a.select_trials,
+                "rule": "fewest falls, then highest mean fitness, over the same noise draws",
+                "stats": pick.stats,
+            }),
+        );
+    }
+    let path = outputs.dir.join("selected_gait.json");
+    file.save(&path)?;
+    Ok(path)
+}
+
 /// The result of an optimization.
 pub struct Outcome {
     /// Best fitness.
@@ -213,6 +319,8 @@ pub struct Outcome {
     pub seconds: f64,
     /// Interrupted by Ctrl-C.
     pub interrupted: bool,
+    /// The selection stage's pick (with --select).
+    pub selected_gait_file: Option<PathBuf>,
 }
 
 fn commit() -> String {
@@ -376,8 +484,14 @@ pub fn optimize(a: &OptimizeArgs, stop: &AtomicBool) -> Result<Outcome> {
         .context("no evaluation was made")?;
     let best_gait_file = dir.join("best_gait.json");
     outputs.best_gait(&best).save(&best_gait_file)?;
-    let seconds = started.elapsed().as_secs_f64();
     let interrupted = reason == StopReason::Interrupted;
+    let selected_gait_file = if !interrupted && a.select > 0 {
+        anyhow::ensure!(a.select_trials > 0, "--select-trials must be at least 1");
+        Some(select(a, &evaluator, &opt, &state, &outputs)?)
+    } else {
+        None
+    };
+    let seconds = started.elapsed().as_secs_f64();
     write_atomic(
         &dir.join("summary.json"),
         &serde_json::to_string_pretty(&json!({
@@ -387,6 +501,7 @@ pub fn optimize(a: &OptimizeArgs, stop: &AtomicBool) -> Result<Outcome> {
             "best": best,
             "seconds_this_session": seconds,
             "interrupted": interrupted,
+            "selected_gait_file": selected_gait_file,
         }))?,
     )?;
     if !interrupted && a.report_trials > 0 {
@@ -406,6 +521,7 @@ pub fn optimize(a: &OptimizeArgs, stop: &AtomicBool) -> Result<Outcome> {
         best_gait_file,
         seconds,
         interrupted,
+        selected_gait_file,
     })
 }
 
@@ -421,16 +537,17 @@ pub fn run(a: OptimizeArgs) -> Result<()> {
     }
     let o = optimize(&a, &stop)?;
     if a.json {
-        println!(
-            "{}",
-            json!({
-                "best_fitness": o.best_fitness,
-                "evaluations": o.evaluations,
-                "best_gait_file": o.best_gait_file,
-                "seconds": o.seconds,
-                "interrupted": o.interrupted,
-            })
-        );
+        let mut summary = json!({
+            "best_fitness": o.best_fitness,
+            "evaluations": o.evaluations,
+            "best_gait_file": o.best_gait_file,
+            "seconds": o.seconds,
+            "interrupted": o.interrupted,
+        });
+        if let Some(f) = &o.selected_gait_file {
+            summary["selected_gait_file"] = json!(f);
+        }
+        println!("{summary}");
     } else {
         println!(
             "{} after {} evaluations ({:.1} s): best fitness {:.3}; best walk in {}",
@@ -440,6 +557,12 @@ pub fn run(a: OptimizeArgs) -> Result<()> {
             o.best_fitness,
             o.best_gait_file.display()
         );
+        if let Some(f) = &o.selected_gait_file {
+            println!(
+                "selection stage: the steadiest walk is in {} (see selection.csv)",
+                f.display()
+            );
+        }
         if o.interrupted {
             println!("resume with the same flags plus --resume");
         }

@@ -165,6 +165,8 @@ fn run_study(
             report_trials: trials,
             randomize: false,
             sigma0: 0.3,
+            select: 0,
+            select_trials: 20,
         };
         eprintln!(
             "reproduce: {} {} {} ({evals} evaluations of {runs} runs){}",
