@@ -326,7 +326,7 @@ fn png_size(p: &Path) -> (u32, u32) {
 }
 
 #[test]
-fn select_stage_re_evaluates_the_bests_and_the_cmaes_mean() {
+fn no_push_and_select_stage_re_evaluate_the_bests_and_the_cmaes_mean() {
     let dir = tmp("select");
     let d = dir.to_str().unwrap();
     let out = ok(&[
@@ -349,10 +349,16 @@ fn select_stage_re_evaluates_the_bests_and_the_cmaes_mean() {
         "3",
         "--select-trials",
         "4",
+        "--no-push",
         "--out",
         d,
         "--json",
     ]);
+    let config: serde_json::Value = serde_json::from_str(&read(&dir.join("config.json"))).unwrap();
+    assert_eq!(
+        config["experiment"]["noise"]["push_rate"], 0.0,
+        "--no-push is in the protocol"
+    );
     let summary: serde_json::Value = serde_json::from_str(&out).unwrap();
     let picked = summary["selected_gait_file"]
         .as_str()

@@ -70,6 +70,10 @@ pub struct OptimizeArgs {
     /// offsets, backlash; default ranges in sim::noise): walks that survive transfer.
     #[arg(long)]
     pub randomize: bool,
+    /// Turn the random pushes off in every run: the league server cannot push a robot, so T1 and
+    /// K1 walks for it are optimized this way (the paper's protocol pushes; see sim::noise).
+    #[arg(long)]
+    pub no_push: bool,
     /// Evaluation trials of the best walk for the report written at the end (plots, report.md;
     /// see `tfswalk report`); 0 = no report.
     #[arg(long, default_value_t = 50)]
@@ -344,11 +348,14 @@ pub fn optimize(a: &OptimizeArgs, stop: &AtomicBool) -> Result<Outcome> {
         ))
     });
     let ck_path = dir.join("checkpoint.json");
-    let exp = ExperimentConfig {
+    let mut exp = ExperimentConfig {
         runs: a.runs,
         randomization: a.randomize.then(Default::default),
         ..ExperimentConfig::default()
     };
+    if a.no_push {
+        exp.noise.push_rate = 0.0;
+    }
     let config = config_json(a, &robot, &exp);
     let (mut opt, mut state) = if a.resume {
         if !ck_path.exists() {
@@ -416,7 +423,8 @@ pub fn optimize(a: &OptimizeArgs, stop: &AtomicBool) -> Result<Outcome> {
             "tfswalk optimize --robot {} --model {} --algo {} --evals {} --runs {} --seed {}{}{}",
             a.robot, a.model.name(), a.algo.name(), a.evals, a.runs, a.seed,
             if a.knee == gait::KneeVariant::Paper { String::new() } else { format!(" --knee {}", a.knee.name()) }
-                + if a.randomize { " --randomize" } else { "" },
+                + if a.randomize { " --randomize" } else { "" }
+                + if a.no_push { " --no-push" } else { "" },
             a.init.as_ref().map(|i| format!(" --init {i} --sigma0 {}", a.sigma0)).unwrap_or_default()
         ),
         "seed": a.seed,

@@ -164,6 +164,7 @@ fn run_study(
             knee: gait::KneeVariant::Paper,
             report_trials: trials,
             randomize: false,
+            no_push: false,
             sigma0: 0.3,
             select: 0,
             select_trials: 20,
