@@ -396,6 +396,70 @@ fn no_push_and_select_stage_re_evaluate_the_bests_and_the_cmaes_mean() {
 }
 
 #[test]
+fn transfer_scale_adds_a_randomized_scaled_leg_to_every_evaluation() {
+    let dir = tmp("transfer");
+    let d = dir.to_str().unwrap();
+    let args = [
+        "optimize",
+        "--robot",
+        "robonova",
+        "--model",
+        "sm",
+        "--algo",
+        "cmaes",
+        "--evals",
+        "20",
+        "--runs",
+        "1",
+        "--report-trials",
+        "0",
+        "--select",
+        "2",
+        "--select-trials",
+        "3",
+        "--transfer-scale",
+        "0.6",
+        "--out",
+        d,
+        "--json",
+    ];
+    ok(&args);
+    let config: serde_json::Value = serde_json::from_str(&read(&dir.join("config.json"))).unwrap();
+    assert_eq!(config["transfer_scale"], 0.6);
+    // The selection stage runs every candidate in both legs: 3 + 3 trials.
+    let csv = read(&dir.join("selection.csv"));
+    for row in csv.lines().skip(1) {
+        assert_eq!(row.split(',').nth(1), Some("6"), "{row}");
+    }
+    let g: serde_json::Value =
+        serde_json::from_str(&read(&dir.join("selected_gait.json"))).unwrap();
+    assert!(
+        g["provenance"]["command"]
+            .as_str()
+            .unwrap()
+            .contains("--transfer-scale 0.6")
+    );
+    // A run without the leg is a different configuration: it does not resume this one.
+    fails(
+        &[
+            "optimize", "--robot", "robonova", "--model", "sm", "--algo", "cmaes", "--evals", "30",
+            "--runs", "1", "--out", d, "--resume",
+        ],
+        "different configuration",
+    );
+    fails(
+        &[
+            "optimize",
+            "--transfer-scale",
+            "0",
+            "--out",
+            tmp("transfer0").to_str().unwrap(),
+        ],
+        "--transfer-scale",
+    );
+}
+
+#[test]
 fn optimize_writes_its_report_and_report_rewrites_it() {
     let dir = tmp("report");
     let d = dir.to_str().unwrap();

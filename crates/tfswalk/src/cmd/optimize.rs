@@ -92,11 +92,17 @@ pub struct OptimizeArgs {
     /// Trials per candidate of the selection stage (--select).
     #[arg(long, default_value_t = 20)]
     pub select_trials: usize,
+    /// Transfer-aware fitness, an addition beside the paper's (off when absent): every
+    /// evaluation also runs the walk with its amplitudes × S under domain randomization — the
+    /// form the paper carried to the real Robonova-I (S = 0.6) — and the fitness is the mean of
+    /// both halves' eq. 9 (--runs runs each); the selection stage counts both halves' falls.
+    #[arg(long)]
+    pub transfer_scale: Option<f64>,
 }
 
 /// The configuration stored with a run (compared on resume).
 fn config_json(a: &OptimizeArgs, robot: &sim::Robot, exp: &ExperimentConfig) -> serde_json::Value {
-    json!({
+    let mut config = json!({
         "robot": a.robot,
         "robot_name": robot.name(),
         "model": a.model.name(),
@@ -109,7 +115,12 @@ fn config_json(a: &OptimizeArgs, robot: &sim::Robot, exp: &ExperimentConfig) -> 
         "sigma0": a.sigma0,
         "search_space": robot.space,
         "experiment": exp,
-    })
+    });
+    // Only when set, so the checkpoints of runs without it still resume.
+    if let Some(t) = a.transfer_scale {
+        config["transfer_scale"] = json!(t);
+    }
+    config
 }
 
 fn fresh_optimizer(algo: Algo, bounds: Bounds, seed: u64, table9: bool) -> AnyOptimizer {
@@ -216,6 +227,65 @@ impl Observer for Progress {
     }
 }
 
+/// What one evaluation measures: the walk under the run's protocol and, with
+/// `--transfer-scale S`, also its transferred form (amplitudes × S under domain randomization).
+/// The fitness is the mean of the legs' eq. 9 scores. The first leg uses the run's seed as it is,
+/// so a run without a transfer leg is the paper's protocol, bit for bit.
+struct Objective {
+    /// Each leg: its evaluator and its amplitude scale.
+    legs: Vec<(Evaluator, f64)>,
+    model: Model,
+    knee: gait::KneeVariant,
+}
+
+/// The transfer leg's seed is the run's seed mixed with this constant, so its noise differs.
+const TRANSFER_SEED: u64 = 0x7472_616e_7366_6572;
+
+impl Objective {
+    fn gait(&self, x: &[f64], scale: f64) -> gait::Gait {
+        gait::Gait {
+            knee: self.knee,
+            ..gait::Gait::new(
+                self.model,
+                Params::from_vector(self.model, x).scale_amplitudes(scale),
+            )
+        }
+    }
+
+    fn leg_seed(seed: u64, leg: usize) -> u64 {
+        if leg == 0 { seed } else { seed ^ TRANSFER_SEED }
+    }
+
+    /// The fitness of each point of `batch` (noise indices from `index`).
+    fn fitness(&self, batch: &[Vec<f64>], seed: u64, index: u64) -> Vec<f64> {
+        let mut sum = vec![0.0; batch.len()];
+        for (leg, (ev, scale)) in self.legs.iter().enumerate() {
+            let gaits: Vec<gait::Gait> = batch.iter().map(|x| self.gait(x, *scale)).collect();
+            for (s, e) in
+                sum.iter_mut()
+                    .zip(ev.evaluate_batch(&gaits, Self::leg_seed(seed, leg), index))
+            {
+                *s += e.fitness;
+            }
+        }
+        sum.iter().map(|s| s / self.legs.len() as f64).collect()
+    }
+
+    /// `trials` independent trials of `x` in every leg, one after the other.
+    fn trials(&self, x: &[f64], trials: usize, seed: u64, index: u64) -> Vec<sim::RunResult> {
+        let mut out = Vec::new();
+        for (leg, (ev, scale)) in self.legs.iter().enumerate() {
+            let g = self.gait(x, *scale);
+            out.extend(
+                ev.trials(&g, trials, Self::leg_seed(seed, leg), index)
+                    .into_iter()
+                    .map(|r| r.0),
+            );
+        }
+        out
+    }
+}
+
 /// The noise index of the selection stage's trials: far above any evaluation index, so its
 /// draws are never an optimizer evaluation's, and the same for every candidate.
 const SELECT_STREAM: u64 = 1 << 40;
@@ -232,7 +302,7 @@ struct Candidate {
 /// (falls, −mean fitness). Writes selection.csv and selected_gait.json; returns the pick's file.
 fn select(
     a: &OptimizeArgs,
-    evaluator: &Evaluator,
+    objective: &Objective,
     opt: &AnyOptimizer,
     state: &RunState,
     outputs: &Outputs,
@@ -251,15 +321,7 @@ fn select(
     let candidates: Vec<Candidate> = seeds
         .into_iter()
         .map(|(label, x)| {
-            let gait = gait::Gait {
-                knee: a.knee,
-                ..gait::Gait::new(a.model, Params::from_vector(a.model, &x))
-            };
-            let runs: Vec<sim::RunResult> = evaluator
-                .trials(&gait, a.select_trials, a.seed, SELECT_STREAM)
-                .into_iter()
-                .map(|r| r.0)
-                .collect();
+            let runs = objective.trials(&x, a.select_trials, a.seed, SELECT_STREAM);
             let stats = super::evaluate::TrialStats::of(&runs);
             Candidate { label, x, stats }
         })
@@ -337,6 +399,14 @@ fn commit() -> String {
 pub fn optimize(a: &OptimizeArgs, stop: &AtomicBool) -> Result<Outcome> {
     anyhow::ensure!(a.evals > 0, "--evals must be at least 1");
     anyhow::ensure!(a.runs > 0, "--runs must be at least 1");
+    anyhow::ensure!(
+        a.transfer_scale.is_none_or(|t| t > 0.0 && t.is_finite()),
+        "--transfer-scale must be a positive number (the paper's transfer used 0.6)"
+    );
+    anyhow::ensure!(
+        a.select == 0 || a.select_trials > 0,
+        "--select-trials must be at least 1"
+    );
     let robot = Arc::new(load_robot(&a.robot)?);
     let dir = a.out.clone().unwrap_or_else(|| {
         PathBuf::from(format!(
@@ -417,14 +487,27 @@ pub fn optimize(a: &OptimizeArgs, stop: &AtomicBool) -> Result<Outcome> {
         &dir.join("config.json"),
         &serde_json::to_string_pretty(&config)?,
     )?;
-    let evaluator = Evaluator::new(robot.clone(), exp, a.threads);
+    let mut legs = vec![(Evaluator::new(robot.clone(), exp.clone(), a.threads), 1.0)];
+    if let Some(scale) = a.transfer_scale {
+        let transfer = ExperimentConfig {
+            randomization: Some(Default::default()),
+            ..exp.clone()
+        };
+        legs.push((Evaluator::new(robot.clone(), transfer, a.threads), scale));
+    }
+    let objective = Objective {
+        legs,
+        model: a.model,
+        knee: a.knee,
+    };
     let provenance = json!({
         "command": format!(
             "tfswalk optimize --robot {} --model {} --algo {} --evals {} --runs {} --seed {}{}{}",
             a.robot, a.model.name(), a.algo.name(), a.evals, a.runs, a.seed,
             if a.knee == gait::KneeVariant::Paper { String::new() } else { format!(" --knee {}", a.knee.name()) }
                 + if a.randomize { " --randomize" } else { "" }
-                + if a.no_push { " --no-push" } else { "" },
+                + if a.no_push { " --no-push" } else { "" }
+                + &a.transfer_scale.map(|t| format!(" --transfer-scale {t}")).unwrap_or_default(),
             a.init.as_ref().map(|i| format!(" --init {i} --sigma0 {}", a.sigma0)).unwrap_or_default()
         ),
         "seed": a.seed,
@@ -458,8 +541,6 @@ pub fn optimize(a: &OptimizeArgs, stop: &AtomicBool) -> Result<Outcome> {
         started: Instant::now(),
         start_evals: state.evaluations,
     };
-    let model = a.model;
-    let knee = a.knee;
     let seed = a.seed;
     let started = Instant::now();
     let mut index = state.evaluations as u64;
@@ -468,16 +549,9 @@ pub fn optimize(a: &OptimizeArgs, stop: &AtomicBool) -> Result<Outcome> {
             &mut opt,
             &mut state,
             |batch| {
-                let gaits: Vec<gait::Gait> = batch
-                    .iter()
-                    .map(|x| gait::Gait {
-                        knee,
-                        ..gait::Gait::new(model, Params::from_vector(model, x))
-                    })
-                    .collect();
-                let evs = evaluator.evaluate_batch(&gaits, seed, index);
+                let fitness = objective.fitness(batch, seed, index);
                 index += batch.len() as u64;
-                evs.iter().map(|e| e.fitness).collect()
+                fitness
             },
             &mut [&mut checkpoint, &mut outputs, &mut progress],
             stop,
@@ -494,8 +568,7 @@ pub fn optimize(a: &OptimizeArgs, stop: &AtomicBool) -> Result<Outcome> {
     outputs.best_gait(&best).save(&best_gait_file)?;
     let interrupted = reason == StopReason::Interrupted;
     let selected_gait_file = if !interrupted && a.select > 0 {
-        anyhow::ensure!(a.select_trials > 0, "--select-trials must be at least 1");
-        Some(select(a, &evaluator, &opt, &state, &outputs)?)
+        Some(select(a, &objective, &opt, &state, &outputs)?)
     } else {
         None
     };

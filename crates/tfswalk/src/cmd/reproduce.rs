@@ -168,6 +168,7 @@ fn run_study(
             sigma0: 0.3,
             select: 0,
             select_trials: 20,
+            transfer_scale: None,
         };
         eprintln!(
             "reproduce: {} {} {} ({evals} evaluations of {runs} runs){}",
