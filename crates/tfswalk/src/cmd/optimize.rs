@@ -6,7 +6,9 @@
 //! `tfswalk report` (plots, `report.md`, `evaluation.json`). `--resume` continues a run in DIR
 //! bit-identically; Ctrl-C stops after the generation in flight with the checkpoint written.
 
+use super::objective::Objective;
 use super::robot::load_robot;
+use super::selection::{Stage, select};
 use super::util::write_atomic;
 use anyhow::{Context, Result, bail};
 use clap::Args;
@@ -18,7 +20,7 @@ use optim::{
     RunState, Runner, StopReason,
 };
 use serde_json::json;
-use sim::{Evaluator, ExperimentConfig};
+use sim::ExperimentConfig;
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -149,6 +151,17 @@ struct Outputs {
 }
 
 impl Outputs {
+    /// The selection stage's pick as a gait file: its command names the stage's flags.
+    fn selected_gait(&self, x: &[f64], candidates: usize, trials: usize) -> GaitFile {
+        let mut g = self.best_gait(x);
+        if let Some(serde_json::Value::Object(p)) = &mut g.provenance
+            && let Some(serde_json::Value::String(cmd)) = p.get_mut("command")
+        {
+            *cmd += &format!(" --select {candidates} --select-trials {trials}");
+        }
+        g
+    }
+
     fn best_gait(&self, best: &[f64]) -> GaitFile {
         let mut g = GaitFile::new(self.model, Params::from_vector(self.model, best));
         g.space = gait::SearchSpace::named(&self.space).map(|s| s.name);
@@ -225,152 +238,6 @@ impl Observer for Progress {
         }
         Ok(())
     }
-}
-
-/// What one evaluation measures: the walk under the run's protocol and, with
-/// `--transfer-scale S`, also its transferred form (amplitudes × S under domain randomization).
-/// The fitness is the mean of the legs' eq. 9 scores. The first leg uses the run's seed as it is,
-/// so a run without a transfer leg is the paper's protocol, bit for bit.
-struct Objective {
-    /// Each leg: its evaluator and its amplitude scale.
-    legs: Vec<(Evaluator, f64)>,
-    model: Model,
-    knee: gait::KneeVariant,
-}
-
-/// The transfer leg's seed is the run's seed mixed with this constant, so its noise differs.
-const TRANSFER_SEED: u64 = 0x7472_616e_7366_6572;
-
-impl Objective {
-    fn gait(&self, x: &[f64], scale: f64) -> gait::Gait {
-        gait::Gait {
-            knee: self.knee,
-            ..gait::Gait::new(
-                self.model,
-                Params::from_vector(self.model, x).scale_amplitudes(scale),
-            )
-        }
-    }
-
-    fn leg_seed(seed: u64, leg: usize) -> u64 {
-        if leg == 0 { seed } else { seed ^ TRANSFER_SEED }
-    }
-
-    /// The fitness of each point of `batch` (noise indices from `index`).
-    fn fitness(&self, batch: &[Vec<f64>], seed: u64, index: u64) -> Vec<f64> {
-        let mut sum = vec![0.0; batch.len()];
-        for (leg, (ev, scale)) in self.legs.iter().enumerate() {
-            let gaits: Vec<gait::Gait> = batch.iter().map(|x| self.gait(x, *scale)).collect();
-            for (s, e) in
-                sum.iter_mut()
-                    .zip(ev.evaluate_batch(&gaits, Self::leg_seed(seed, leg), index))
-            {
-                *s += e.fitness;
-            }
-        }
-        sum.iter().map(|s| s / self.legs.len() as f64).collect()
-    }
-
-    /// `trials` independent trials of `x` in every leg, one after the other.
-    fn trials(&self, x: &[f64], trials: usize, seed: u64, index: u64) -> Vec<sim::RunResult> {
-        let mut out = Vec::new();
-        for (leg, (ev, scale)) in self.legs.iter().enumerate() {
-            let g = self.gait(x, *scale);
-            out.extend(
-                ev.trials(&g, trials, Self::leg_seed(seed, leg), index)
-                    .into_iter()
-                    .map(|r| r.0),
-            );
-        }
-        out
-    }
-}
-
-/// The noise index of the selection stage's trials: far above any evaluation index, so its
-/// draws are never an optimizer evaluation's, and the same for every candidate.
-const SELECT_STREAM: u64 = 1 << 40;
-
-/// One walk of the selection stage and its trial statistics.
-struct Candidate {
-    label: String,
-    x: Vec<f64>,
-    stats: super::evaluate::TrialStats,
-}
-
-/// The selection stage (`--select`): the last `n` distinct best-so-far walks of the history, plus
-/// the CMA-ES mean, each over `trials` trials with the same noise; the pick is the first by
-/// (falls, −mean fitness). Writes selection.csv and selected_gait.json; returns the pick's file.
-fn select(
-    a: &OptimizeArgs,
-    objective: &Objective,
-    opt: &AnyOptimizer,
-    state: &RunState,
-    outputs: &Outputs,
-) -> Result<PathBuf> {
-    // Each distinct best-so-far walk, labelled by the evaluation count at which it was found.
-    let mut distinct: Vec<(String, Vec<f64>)> = Vec::new();
-    for h in &state.history {
-        if distinct.last().is_none_or(|(_, x)| *x != h.best) {
-            distinct.push((format!("best@{}", h.evaluations), h.best.clone()));
-        }
-    }
-    let mut seeds = distinct.split_off(distinct.len().saturating_sub(a.select));
-    if let AnyOptimizer::Cmaes(c) = opt {
-        seeds.push(("cmaes-mean".to_string(), c.mean()));
-    }
-    let candidates: Vec<Candidate> = seeds
-        .into_iter()
-        .map(|(label, x)| {
-            let runs = objective.trials(&x, a.select_trials, a.seed, SELECT_STREAM);
-            let stats = super::evaluate::TrialStats::of(&runs);
-            Candidate { label, x, stats }
-        })
-        .collect();
-    let pick = candidates
-        .iter()
-        .min_by(|p, q| {
-            (p.stats.falls, -p.stats.fitness_mean)
-                .partial_cmp(&(q.stats.falls, -q.stats.fitness_mean))
-                .unwrap_or(std::cmp::Ordering::Equal)
-        })
-        .context("the selection stage has no candidate (empty history)")?;
-    let mut csv =
-        String::from("candidate,trials,x_mean,x_sd,y_abs_mean,time_mean,falls,fitness_mean");
-    for p in a.model.params() {
-        csv += &format!(",{}", p.name());
-    }
-    csv.push('\n');
-    for c in &candidates {
-        let s = &c.stats;
-        csv += &format!(
-            "{},{},{},{},{},{},{},{}",
-            c.label, s.trials, s.x_mean, s.x_sd, s.y_abs_mean, s.time_mean, s.falls, s.fitness_mean
-        );
-        for v in &c.x {
-            csv += &format!(",{v}");
-        }
-        csv.push('\n');
-    }
-    write_atomic(&outputs.dir.join("selection.csv"), &csv)?;
-    let mut file = outputs.best_gait(&pick.x);
-    if let Some(serde_json::Value::Object(p)) = &mut file.provenance {
-        if let Some(serde_json::Value::String(cmd)) = p.get_mut("command") {
-            *cmd += &format!(" --select {} --select-trials {}", a.select, a.select_trials);
-        }
-        p.insert(
-            "selection".into(),
-            json!({
-                "picked": pick.label,
-                "candidates": candidates.len(),
-                "trials": a.select_trials,
-                "rule": "fewest falls, then highest mean fitness, over the same noise draws",
-                "stats": pick.stats,
-            }),
-        );
-    }
-    let path = outputs.dir.join("selected_gait.json");
-    file.save(&path)?;
-    Ok(path)
 }
 
 /// The result of an optimization.
@@ -487,19 +354,7 @@ pub fn optimize(a: &OptimizeArgs, stop: &AtomicBool) -> Result<Outcome> {
         &dir.join("config.json"),
         &serde_json::to_string_pretty(&config)?,
     )?;
-    let mut legs = vec![(Evaluator::new(robot.clone(), exp.clone(), a.threads), 1.0)];
-    if let Some(scale) = a.transfer_scale {
-        let transfer = ExperimentConfig {
-            randomization: Some(Default::default()),
-            ..exp.clone()
-        };
-        legs.push((Evaluator::new(robot.clone(), transfer, a.threads), scale));
-    }
-    let objective = Objective {
-        legs,
-        model: a.model,
-        knee: a.knee,
-    };
+    let objective = Objective::new(&robot, &exp, a.threads, a.transfer_scale, a.model, a.knee);
     let provenance = json!({
         "command": format!(
             "tfswalk optimize --robot {} --model {} --algo {} --evals {} --runs {} --seed {}{}{}",
@@ -568,7 +423,15 @@ pub fn optimize(a: &OptimizeArgs, stop: &AtomicBool) -> Result<Outcome> {
     outputs.best_gait(&best).save(&best_gait_file)?;
     let interrupted = reason == StopReason::Interrupted;
     let selected_gait_file = if !interrupted && a.select > 0 {
-        Some(select(a, &objective, &opt, &state, &outputs)?)
+        let stage = Stage {
+            candidates: a.select,
+            trials: a.select_trials,
+            seed: a.seed,
+            dir: dir.clone(),
+        };
+        Some(select(&stage, &objective, &opt, &state, |x| {
+            outputs.selected_gait(x, a.select, a.select_trials)
+        })?)
     } else {
         None
     };

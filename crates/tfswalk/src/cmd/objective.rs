@@ -1,0 +1,90 @@
+//! The objective an optimization maximizes: eq. 9 under the run's protocol, optionally averaged
+//! with the walk's transferred form (`tfswalk optimize --transfer-scale`).
+
+use gait::{Model, Params};
+use sim::{Evaluator, ExperimentConfig, Robot};
+use std::sync::Arc;
+
+/// What one evaluation measures: the walk under the run's protocol and, with
+/// `--transfer-scale S`, also its transferred form (amplitudes × S under domain randomization).
+/// The fitness is the mean of the legs' eq. 9 scores. The first leg uses the run's seed as it is,
+/// so a run without a transfer leg is the paper's protocol, bit for bit.
+pub struct Objective {
+    /// Each leg: its evaluator and its amplitude scale.
+    pub legs: Vec<(Evaluator, f64)>,
+    /// The walking model of the search.
+    pub model: Model,
+    /// The knee equation.
+    pub knee: gait::KneeVariant,
+}
+
+/// The transfer leg's seed is the run's seed mixed with this constant, so its noise differs.
+const TRANSFER_SEED: u64 = 0x7472_616e_7366_6572;
+
+impl Objective {
+    /// The run's protocol `exp`, plus, with `transfer_scale`, the transfer leg: the same protocol
+    /// with domain randomization on and every amplitude × the scale.
+    pub fn new(
+        robot: &Arc<Robot>,
+        exp: &ExperimentConfig,
+        threads: usize,
+        transfer_scale: Option<f64>,
+        model: Model,
+        knee: gait::KneeVariant,
+    ) -> Objective {
+        let mut legs = vec![(Evaluator::new(robot.clone(), exp.clone(), threads), 1.0)];
+        if let Some(scale) = transfer_scale {
+            let transfer = ExperimentConfig {
+                randomization: Some(Default::default()),
+                ..exp.clone()
+            };
+            legs.push((Evaluator::new(robot.clone(), transfer, threads), scale));
+        }
+        Objective { legs, model, knee }
+    }
+
+    /// The walk at point `x` of the search box, its amplitudes × `scale`.
+    pub fn gait(&self, x: &[f64], scale: f64) -> gait::Gait {
+        gait::Gait {
+            knee: self.knee,
+            ..gait::Gait::new(
+                self.model,
+                Params::from_vector(self.model, x).scale_amplitudes(scale),
+            )
+        }
+    }
+
+    /// The noise seed of leg `leg`.
+    fn leg_seed(seed: u64, leg: usize) -> u64 {
+        if leg == 0 { seed } else { seed ^ TRANSFER_SEED }
+    }
+
+    /// The fitness of each point of `batch` (noise indices from `index`).
+    pub fn fitness(&self, batch: &[Vec<f64>], seed: u64, index: u64) -> Vec<f64> {
+        let mut sum = vec![0.0; batch.len()];
+        for (leg, (ev, scale)) in self.legs.iter().enumerate() {
+            let gaits: Vec<gait::Gait> = batch.iter().map(|x| self.gait(x, *scale)).collect();
+            for (s, e) in
+                sum.iter_mut()
+                    .zip(ev.evaluate_batch(&gaits, Self::leg_seed(seed, leg), index))
+            {
+                *s += e.fitness;
+            }
+        }
+        sum.iter().map(|s| s / self.legs.len() as f64).collect()
+    }
+
+    /// `trials` independent trials of `x` in every leg, one after the other.
+    pub fn trials(&self, x: &[f64], trials: usize, seed: u64, index: u64) -> Vec<sim::RunResult> {
+        let mut out = Vec::new();
+        for (leg, (ev, scale)) in self.legs.iter().enumerate() {
+            let g = self.gait(x, *scale);
+            out.extend(
+                ev.trials(&g, trials, Self::leg_seed(seed, leg), index)
+                    .into_iter()
+                    .map(|r| r.0),
+            );
+        }
+        out
+    }
+}
