@@ -389,6 +389,10 @@ fn no_push_and_select_stage_re_evaluate_the_bests_and_the_cmaes_mean() {
             .unwrap()
             .contains("--select 3 --select-trials 4")
     );
+    // The report shows the pick beside the best walk (Tables 6 and 11).
+    ok(&["report", d, "--trials", "2"]);
+    let md = read(&dir.join("report.md"));
+    assert_eq!(md.matches("| selected (").count(), 2, "{md}");
     // The selected walk is a gait file like any other.
     ok(&[
         "evaluate", "--robot", "robonova", "--gait", picked, "--trials", "2", "--json",

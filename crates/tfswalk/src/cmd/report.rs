@@ -238,12 +238,29 @@ pub fn run(a: ReportArgs) -> Result<()> {
     )?;
     write_atomic(&dir.join("evaluation_trials.csv"), &trials_csv(&runs))?;
     let best_fitness = history.last().map_or(f64::NAN, |h| h.1);
+    // With a selection stage (`optimize --select`), its pick beside the best walk, same trials.
+    let mut table6_rows = vec![(label.clone(), best.clone())];
+    let mut table11_rows = vec![table11_row(&label, &stats)];
+    let selected_path = dir.join("selected_gait.json");
+    if selected_path.exists() {
+        let selected = GaitFile::load(&selected_path)
+            .with_context(|| format!("{}", selected_path.display()))?;
+        let runs: Vec<RunResult> = ev
+            .trials(&selected.gait(), a.run.trials, a.run.seed, 0)
+            .into_iter()
+            .map(|t| t.0)
+            .collect();
+        let name = format!("selected ({label})");
+        table11_rows.push(table11_row(&name, &TrialStats::of(&runs)));
+        table6_rows.push((name, selected));
+    }
     let md = format!(
         "# Report: {label}\n\n\
          Run directory `{}`; command: `{}`.\n\n\
          ## Table 5 layout — best walk performance\n\n{}\n\
          ## Table 6 layout — best parameters\n\n{}\n\
-         ## Table 11 layout — {} independent 20 s trials of the best walk (seed {})\n\n{}\n\
+         ## Table 11 layout — {} independent 20 s trials of the best walk (seed {}; with a \
+         selection stage, its pick too)\n\n{}\n\
          ## Figures\n\n\
          ![convergence](convergence.png) ![joints](joints.png) ![xy](xy.png)\n\n\
          (also as SVG; trials in evaluation_trials.csv, statistics in evaluation.json)\n",
@@ -268,10 +285,10 @@ pub fn run(a: ReportArgs) -> Result<()> {
                 history.last().map_or(0, |h| h.0).to_string(),
             ]]
         ),
-        table6(&[(label.clone(), best.clone())]),
+        table6(&table6_rows),
         a.run.trials,
         a.run.seed,
-        markdown_table(&TABLE11, &[table11_row(&label, &stats)]),
+        markdown_table(&TABLE11, &table11_rows),
     );
     write_atomic(&dir.join("report.md"), &md)?;
     if a.quiet {
