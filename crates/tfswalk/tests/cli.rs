@@ -464,6 +464,75 @@ fn transfer_scale_adds_a_randomized_scaled_leg_to_every_evaluation() {
 }
 
 #[test]
+fn a_protocol_file_sets_the_experiment_and_a_bad_one_names_its_field() {
+    let dir = tmp("protocol");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("short.toml");
+    std::fs::write(
+        &file,
+        "walk_s = 4.0\n[noise]\npush_rate = 0.0\n[randomization]\njoint_offset = 0.01\n",
+    )
+    .unwrap();
+    let f = file.to_str().unwrap();
+    let out = ok(&[
+        "evaluate",
+        "--gait",
+        "learned:robonova",
+        "--trials",
+        "3",
+        "--protocol",
+        f,
+        "--json",
+    ]);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let t = v["time_mean"].as_f64().unwrap();
+    assert!(t > 0.0 && t <= 4.0 + 1e-9, "walk_s = 4 s: {t}");
+    // optimize records the file's protocol in config.json (randomization on, pushes off).
+    let run = dir.join("run");
+    ok(&[
+        "optimize",
+        "--algo",
+        "cmaes",
+        "--evals",
+        "10",
+        "--runs",
+        "1",
+        "--report-trials",
+        "0",
+        "--protocol",
+        f,
+        "--out",
+        run.to_str().unwrap(),
+    ]);
+    let config: serde_json::Value = serde_json::from_str(&read(&run.join("config.json"))).unwrap();
+    assert_eq!(config["experiment"]["walk_s"], 4.0);
+    assert_eq!(config["experiment"]["noise"]["push_rate"], 0.0);
+    assert_eq!(config["experiment"]["randomization"]["joint_offset"], 0.01);
+    let bad = dir.join("bad.toml");
+    std::fs::write(&bad, "[noise]\npush_rat = 0.0\n").unwrap();
+    fails(
+        &[
+            "evaluate",
+            "--gait",
+            "learned:robonova",
+            "--protocol",
+            bad.to_str().unwrap(),
+        ],
+        "line 2: unknown field `push_rat`",
+    );
+    fails(
+        &[
+            "evaluate",
+            "--gait",
+            "learned:robonova",
+            "--protocol",
+            "/no/such.toml",
+        ],
+        "/no/such.toml",
+    );
+}
+
+#[test]
 fn optimize_writes_its_report_and_report_rewrites_it() {
     let dir = tmp("report");
     let d = dir.to_str().unwrap();

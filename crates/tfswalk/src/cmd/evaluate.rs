@@ -20,14 +20,8 @@ pub struct EvaluateArgs {
     pub gait: String,
     #[command(flatten)]
     pub run: TrialArgs,
-    /// Turn domain randomization on (friction, masses, servo strength/speed, latency, offsets,
-    /// backlash; default ranges in sim::noise).
-    #[arg(long)]
-    pub randomize: bool,
-    /// Turn the random pushes off (the league server cannot push a robot; compare with
-    /// `tfswalk rcss evaluate` this way).
-    #[arg(long)]
-    pub no_push: bool,
+    #[command(flatten)]
+    pub protocol: super::protocol::ProtocolArgs,
     /// Multiply every amplitude (the paper's transfer used 0.6).
     #[arg(long)]
     pub scale: Option<f64>,
@@ -125,13 +119,7 @@ pub fn run_trials(a: &EvaluateArgs) -> Result<(Vec<(RunResult, Trajectory)>, Str
     let mut file = load_gait(&a.gait)?;
     super::util::apply_transfer(&mut file, a.scale, a.period)?;
     let gait = file.gait();
-    let mut config = ExperimentConfig {
-        randomization: a.randomize.then(Default::default),
-        ..ExperimentConfig::default()
-    };
-    if a.no_push {
-        config.noise.push_rate = 0.0;
-    }
+    let config = a.protocol.config()?;
     let ev = Evaluator::new(robot.clone(), config, a.run.threads);
     Ok((
         ev.trials(&gait, a.run.trials, a.run.seed, 0),

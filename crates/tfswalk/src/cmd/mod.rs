@@ -6,6 +6,7 @@ pub mod gait;
 pub mod objective;
 pub mod optim;
 pub mod optimize;
+pub mod protocol;
 pub mod rcss;
 pub mod report;
 pub mod reproduce;

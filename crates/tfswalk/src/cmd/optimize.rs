@@ -68,14 +68,8 @@ pub struct OptimizeArgs {
     /// and ends at Ok; see the gait crate).
     #[arg(long, default_value = "paper")]
     pub knee: gait::KneeVariant,
-    /// Domain randomization in every run (friction, masses, COM, servo strength/speed, latency,
-    /// offsets, backlash; default ranges in sim::noise): walks that survive transfer.
-    #[arg(long)]
-    pub randomize: bool,
-    /// Turn the random pushes off in every run: the league server cannot push a robot, so T1 and
-    /// K1 walks for it are optimized this way (the paper's protocol pushes; see sim::noise).
-    #[arg(long)]
-    pub no_push: bool,
+    #[command(flatten)]
+    pub protocol: super::protocol::ProtocolArgs,
     /// Evaluation trials of the best walk for the report written at the end (plots, report.md;
     /// see `tfswalk report`); 0 = no report.
     #[arg(long, default_value_t = 50)]
@@ -285,14 +279,10 @@ pub fn optimize(a: &OptimizeArgs, stop: &AtomicBool) -> Result<Outcome> {
         ))
     });
     let ck_path = dir.join("checkpoint.json");
-    let mut exp = ExperimentConfig {
+    let exp = ExperimentConfig {
         runs: a.runs,
-        randomization: a.randomize.then(Default::default),
-        ..ExperimentConfig::default()
+        ..a.protocol.config()?
     };
-    if a.no_push {
-        exp.noise.push_rate = 0.0;
-    }
     let config = config_json(a, &robot, &exp);
     let (mut opt, mut state) = if a.resume {
         if !ck_path.exists() {
@@ -360,8 +350,7 @@ pub fn optimize(a: &OptimizeArgs, stop: &AtomicBool) -> Result<Outcome> {
             "tfswalk optimize --robot {} --model {} --algo {} --evals {} --runs {} --seed {}{}{}",
             a.robot, a.model.name(), a.algo.name(), a.evals, a.runs, a.seed,
             if a.knee == gait::KneeVariant::Paper { String::new() } else { format!(" --knee {}", a.knee.name()) }
-                + if a.randomize { " --randomize" } else { "" }
-                + if a.no_push { " --no-push" } else { "" }
+                + &a.protocol.flags()
                 + &a.transfer_scale.map(|t| format!(" --transfer-scale {t}")).unwrap_or_default(),
             a.init.as_ref().map(|i| format!(" --init {i} --sigma0 {}", a.sigma0)).unwrap_or_default()
         ),
