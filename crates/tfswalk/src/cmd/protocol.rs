@@ -72,3 +72,51 @@ impl ProtocolArgs {
         s
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn bundled(name: &str) -> Option<PathBuf> {
+        Some(
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("../../protocols")
+                .join(name),
+        )
+    }
+
+    fn load(name: &str) -> ExperimentConfig {
+        ProtocolArgs {
+            protocol: bundled(name),
+            ..Default::default()
+        }
+        .config()
+        .unwrap()
+    }
+
+    #[test]
+    fn the_bundled_protocol_files_are_the_defaults() {
+        assert_eq!(load("paper.toml"), ExperimentConfig::default());
+        let with_dr = ProtocolArgs {
+            randomize: true,
+            ..Default::default()
+        };
+        assert_eq!(load("transfer.toml"), with_dr.config().unwrap());
+    }
+
+    #[test]
+    fn no_push_applies_on_top_of_a_file() {
+        let a = ProtocolArgs {
+            protocol: bundled("paper.toml"),
+            no_push: true,
+            ..Default::default()
+        };
+        let c = a.config().unwrap();
+        assert_eq!(c.noise.push_rate, 0.0);
+        assert_eq!(
+            c.noise.actuator_sd,
+            ExperimentConfig::default().noise.actuator_sd
+        );
+        assert!(c.randomization.is_none());
+    }
+}
