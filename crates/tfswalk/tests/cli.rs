@@ -325,11 +325,10 @@ fn png_size(p: &Path) -> (u32, u32) {
     )
 }
 
-#[test]
-fn no_push_and_select_stage_re_evaluate_the_bests_and_the_cmaes_mean() {
-    let dir = tmp("select");
-    let d = dir.to_str().unwrap();
-    let out = ok(&[
+/// A tiny CMA-ES run of the Robonova-I's SM walk into `dir` (no report), plus `extra` flags; its
+/// JSON summary.
+fn tiny_cmaes(dir: &str, evals: &str, extra: &[&str]) -> String {
+    let mut args = vec![
         "optimize",
         "--robot",
         "robonova",
@@ -338,22 +337,36 @@ fn no_push_and_select_stage_re_evaluate_the_bests_and_the_cmaes_mean() {
         "--algo",
         "cmaes",
         "--evals",
-        "40",
+        evals,
         "--runs",
         "1",
-        "--seed",
-        "3",
         "--report-trials",
         "0",
-        "--select",
-        "3",
-        "--select-trials",
-        "4",
-        "--no-push",
         "--out",
-        d,
+        dir,
         "--json",
-    ]);
+    ];
+    args.extend_from_slice(extra);
+    ok(&args)
+}
+
+#[test]
+fn no_push_and_select_stage_re_evaluate_the_bests_and_the_cmaes_mean() {
+    let dir = tmp("select");
+    let d = dir.to_str().unwrap();
+    let out = tiny_cmaes(
+        d,
+        "40",
+        &[
+            "--seed",
+            "3",
+            "--select",
+            "3",
+            "--select-trials",
+            "4",
+            "--no-push",
+        ],
+    );
     let config: serde_json::Value = serde_json::from_str(&read(&dir.join("config.json"))).unwrap();
     assert_eq!(
         config["experiment"]["noise"]["push_rate"], 0.0,
@@ -403,31 +416,18 @@ fn no_push_and_select_stage_re_evaluate_the_bests_and_the_cmaes_mean() {
 fn transfer_scale_adds_a_randomized_scaled_leg_to_every_evaluation() {
     let dir = tmp("transfer");
     let d = dir.to_str().unwrap();
-    let args = [
-        "optimize",
-        "--robot",
-        "robonova",
-        "--model",
-        "sm",
-        "--algo",
-        "cmaes",
-        "--evals",
-        "20",
-        "--runs",
-        "1",
-        "--report-trials",
-        "0",
-        "--select",
-        "2",
-        "--select-trials",
-        "3",
-        "--transfer-scale",
-        "0.6",
-        "--out",
+    tiny_cmaes(
         d,
-        "--json",
-    ];
-    ok(&args);
+        "20",
+        &[
+            "--select",
+            "2",
+            "--select-trials",
+            "3",
+            "--transfer-scale",
+            "0.6",
+        ],
+    );
     let config: serde_json::Value = serde_json::from_str(&read(&dir.join("config.json"))).unwrap();
     assert_eq!(config["transfer_scale"], 0.6);
     // The selection stage runs every candidate in both legs: 3 + 3 trials.
