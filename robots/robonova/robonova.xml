@@ -20,6 +20,11 @@
     (reflected rotor inertia, an estimate), joint damping 0.01 N·m·s/rad, frictionloss 0.005 N·m. The
     5.2 rad/s speed limit and the optional deadband are applied by the servo model in the `sim` crate
     (robots/robonova/robonova.toml), which slews each setpoint at most 5.2 rad/s.
+  - joint ranges: within the servo's travel, units 10..190 = 100 ± 90° around the model's zero (the
+    export table robots/robonova/servos.toml maps unit 100 to the model's zero: straight legs, arms
+    hanging), intersected with the mechanical limits; so the knee bends at most 90° (1.5708 rad), as
+    the real robot's does. (Before session 3 the knee allowed 2.3 rad and the hip pitch 1.9 rad, and
+    the learned walks used knee angles the real servo cannot reach.) ........ ROBOTS.md
   - soles: rubber on a hard floor, sliding friction 0.9, torsional 0.005, rolling 0.0001 (typical
     rubber-on-wood/linoleum values).
   - contacts: solref 0.004 s (stiffer than MuJoCo's default 0.02 s, which lets a 1.3 kg robot sink
@@ -45,13 +50,13 @@
         <joint name="l_hip_roll" axis="1 0 0" range="-0.8 0.8"/>
         <geom type="box" pos="0 0 -0.0075" size="0.02 0.012 0.0075" mass="0.05"/>
         <body name="l_thigh" pos="0 0 -0.015">
-          <joint name="l_hip_pitch" axis="0 1 0" range="-1.9 0.8"/>
+          <joint name="l_hip_pitch" axis="0 1 0" range="-1.5708 0.8"/>
           <geom type="capsule" fromto="0 0 0 0 0 -0.065" size="0.017" mass="0.09"/>
           <body name="l_shank" pos="0 0 -0.065">
-            <joint name="l_knee" axis="0 1 0" range="-0.1 2.3"/>
+            <joint name="l_knee" axis="0 1 0" range="-0.1 1.5708"/>
             <geom type="capsule" fromto="0 0 0 0 0 -0.065" size="0.016" mass="0.07"/>
             <body name="l_ankle" pos="0 0 -0.065">
-              <joint name="l_ankle_pitch" axis="0 1 0" range="-1.6 1.6"/>
+              <joint name="l_ankle_pitch" axis="0 1 0" range="-1.5708 1.5708"/>
               <geom type="box" size="0.012 0.012 0.008" mass="0.05"/>
               <body name="l_foot" pos="0 0 0">
                 <joint name="l_ankle_roll" axis="1 0 0" range="-0.8 0.8"/>
@@ -67,13 +72,13 @@
         <joint name="r_hip_roll" axis="1 0 0" range="-0.8 0.8"/>
         <geom type="box" pos="0 0 -0.0075" size="0.02 0.012 0.0075" mass="0.05"/>
         <body name="r_thigh" pos="0 0 -0.015">
-          <joint name="r_hip_pitch" axis="0 1 0" range="-1.9 0.8"/>
+          <joint name="r_hip_pitch" axis="0 1 0" range="-1.5708 0.8"/>
           <geom type="capsule" fromto="0 0 0 0 0 -0.065" size="0.017" mass="0.09"/>
           <body name="r_shank" pos="0 0 -0.065">
-            <joint name="r_knee" axis="0 1 0" range="-0.1 2.3"/>
+            <joint name="r_knee" axis="0 1 0" range="-0.1 1.5708"/>
             <geom type="capsule" fromto="0 0 0 0 0 -0.065" size="0.016" mass="0.07"/>
             <body name="r_ankle" pos="0 0 -0.065">
-              <joint name="r_ankle_pitch" axis="0 1 0" range="-1.6 1.6"/>
+              <joint name="r_ankle_pitch" axis="0 1 0" range="-1.5708 1.5708"/>
               <geom type="box" size="0.012 0.012 0.008" mass="0.05"/>
               <body name="r_foot" pos="0 0 0">
                 <joint name="r_ankle_roll" axis="1 0 0" range="-0.8 0.8"/>
@@ -86,26 +91,26 @@
       </body>
       <!-- left arm -->
       <body name="l_shoulder" pos="0 0.075 0.03">
-        <joint name="l_shoulder_pitch" axis="0 1 0" range="-3.0 3.0"/>
+        <joint name="l_shoulder_pitch" axis="0 1 0" range="-1.5708 1.5708"/>
         <geom type="box" size="0.012 0.01 0.012" mass="0.05"/>
         <body name="l_upper_arm" pos="0 0.012 0">
-          <joint name="l_shoulder_roll" axis="1 0 0" range="-0.2 2.8"/>
+          <joint name="l_shoulder_roll" axis="1 0 0" range="-0.2 1.5708"/>
           <geom type="capsule" fromto="0 0 -0.005 0 0 -0.06" size="0.013" mass="0.05"/>
           <body name="l_forearm" pos="0 0 -0.065">
-            <joint name="l_elbow" axis="0 1 0" range="-2.5 0.2"/>
+            <joint name="l_elbow" axis="0 1 0" range="-1.5708 0.2"/>
             <geom type="capsule" fromto="0 0 0 0 0 -0.055" size="0.012" mass="0.04"/>
           </body>
         </body>
       </body>
       <!-- right arm -->
       <body name="r_shoulder" pos="0 -0.075 0.03">
-        <joint name="r_shoulder_pitch" axis="0 1 0" range="-3.0 3.0"/>
+        <joint name="r_shoulder_pitch" axis="0 1 0" range="-1.5708 1.5708"/>
         <geom type="box" size="0.012 0.01 0.012" mass="0.05"/>
         <body name="r_upper_arm" pos="0 -0.012 0">
-          <joint name="r_shoulder_roll" axis="1 0 0" range="-2.8 0.2"/>
+          <joint name="r_shoulder_roll" axis="1 0 0" range="-1.5708 0.2"/>
           <geom type="capsule" fromto="0 0 -0.005 0 0 -0.06" size="0.013" mass="0.05"/>
           <body name="r_forearm" pos="0 0 -0.065">
-            <joint name="r_elbow" axis="0 1 0" range="-2.5 0.2"/>
+            <joint name="r_elbow" axis="0 1 0" range="-1.5708 0.2"/>
             <geom type="capsule" fromto="0 0 0 0 0 -0.055" size="0.012" mass="0.04"/>
           </body>
         </body>
@@ -114,20 +119,20 @@
   </worldbody>
   <actuator>
     <position name="l_hip_roll" joint="l_hip_roll" ctrlrange="-0.8 0.8"/>
-    <position name="l_hip_pitch" joint="l_hip_pitch" ctrlrange="-1.9 0.8"/>
-    <position name="l_knee" joint="l_knee" ctrlrange="-0.1 2.3"/>
-    <position name="l_ankle_pitch" joint="l_ankle_pitch" ctrlrange="-1.6 1.6"/>
+    <position name="l_hip_pitch" joint="l_hip_pitch" ctrlrange="-1.5708 0.8"/>
+    <position name="l_knee" joint="l_knee" ctrlrange="-0.1 1.5708"/>
+    <position name="l_ankle_pitch" joint="l_ankle_pitch" ctrlrange="-1.5708 1.5708"/>
     <position name="l_ankle_roll" joint="l_ankle_roll" ctrlrange="-0.8 0.8"/>
     <position name="r_hip_roll" joint="r_hip_roll" ctrlrange="-0.8 0.8"/>
-    <position name="r_hip_pitch" joint="r_hip_pitch" ctrlrange="-1.9 0.8"/>
-    <position name="r_knee" joint="r_knee" ctrlrange="-0.1 2.3"/>
-    <position name="r_ankle_pitch" joint="r_ankle_pitch" ctrlrange="-1.6 1.6"/>
+    <position name="r_hip_pitch" joint="r_hip_pitch" ctrlrange="-1.5708 0.8"/>
+    <position name="r_knee" joint="r_knee" ctrlrange="-0.1 1.5708"/>
+    <position name="r_ankle_pitch" joint="r_ankle_pitch" ctrlrange="-1.5708 1.5708"/>
     <position name="r_ankle_roll" joint="r_ankle_roll" ctrlrange="-0.8 0.8"/>
-    <position name="l_shoulder_pitch" joint="l_shoulder_pitch" ctrlrange="-3.0 3.0"/>
-    <position name="l_shoulder_roll" joint="l_shoulder_roll" ctrlrange="-0.2 2.8"/>
-    <position name="l_elbow" joint="l_elbow" ctrlrange="-2.5 0.2"/>
-    <position name="r_shoulder_pitch" joint="r_shoulder_pitch" ctrlrange="-3.0 3.0"/>
-    <position name="r_shoulder_roll" joint="r_shoulder_roll" ctrlrange="-2.8 0.2"/>
-    <position name="r_elbow" joint="r_elbow" ctrlrange="-2.5 0.2"/>
+    <position name="l_shoulder_pitch" joint="l_shoulder_pitch" ctrlrange="-1.5708 1.5708"/>
+    <position name="l_shoulder_roll" joint="l_shoulder_roll" ctrlrange="-0.2 1.5708"/>
+    <position name="l_elbow" joint="l_elbow" ctrlrange="-1.5708 0.2"/>
+    <position name="r_shoulder_pitch" joint="r_shoulder_pitch" ctrlrange="-1.5708 1.5708"/>
+    <position name="r_shoulder_roll" joint="r_shoulder_roll" ctrlrange="-1.5708 0.2"/>
+    <position name="r_elbow" joint="r_elbow" ctrlrange="-1.5708 0.2"/>
   </actuator>
 </mujoco>
