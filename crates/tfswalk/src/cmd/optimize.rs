@@ -9,7 +9,7 @@
 use super::objective::Objective;
 use super::robot::load_robot;
 use super::selection::{Stage, select};
-use super::util::write_atomic;
+use super::util::{param_columns, param_values, write_atomic};
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use gait::{GaitFile, Model, Params};
@@ -175,18 +175,14 @@ impl Observer for Outputs {
     ) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
         let mut csv =
             String::from("generation,evaluations,best_fitness,generation_best,generation_mean");
-        for p in self.model.params() {
-            csv += &format!(",{}", p.name());
-        }
+        csv += &param_columns(self.model);
         csv.push('\n');
         for h in &state.history {
             csv += &format!(
                 "{},{},{},{},{}",
                 h.generation, h.evaluations, h.best_fitness, h.generation_best, h.generation_mean
             );
-            for v in &h.best {
-                csv += &format!(",{v}");
-            }
+            csv += &param_values(&h.best);
             csv.push('\n');
         }
         write_atomic(&self.dir.join("history.csv"), &csv)?;

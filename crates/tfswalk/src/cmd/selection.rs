@@ -4,7 +4,7 @@
 
 use super::evaluate::TrialStats;
 use super::objective::Objective;
-use super::util::write_atomic;
+use super::util::{param_columns, param_values, write_atomic};
 use anyhow::{Context, Result};
 use gait::GaitFile;
 use optim::{AnyOptimizer, RunState};
@@ -51,11 +51,11 @@ pub fn select(
             distinct.push((format!("best@{}", h.evaluations), h.best.clone()));
         }
     }
-    let mut seeds = distinct.split_off(distinct.len().saturating_sub(stage.candidates));
+    let mut points = distinct.split_off(distinct.len().saturating_sub(stage.candidates));
     if let AnyOptimizer::Cmaes(c) = opt {
-        seeds.push(("cmaes-mean".to_string(), c.mean()));
+        points.push(("cmaes-mean".to_string(), c.mean()));
     }
-    let candidates: Vec<Candidate> = seeds
+    let candidates: Vec<Candidate> = points
         .into_iter()
         .map(|(label, x)| {
             let runs = objective.trials(&x, stage.trials, stage.seed, SELECT_STREAM);
@@ -73,9 +73,7 @@ pub fn select(
         .context("the selection stage has no candidate (empty history)")?;
     let mut csv =
         String::from("candidate,trials,x_mean,x_sd,y_abs_mean,time_mean,falls,fitness_mean");
-    for p in objective.model.params() {
-        csv += &format!(",{}", p.name());
-    }
+    csv += &param_columns(objective.model);
     csv.push('\n');
     for c in &candidates {
         let s = &c.stats;
@@ -83,9 +81,7 @@ pub fn select(
             "{},{},{},{},{},{},{},{}",
             c.label, s.trials, s.x_mean, s.x_sd, s.y_abs_mean, s.time_mean, s.falls, s.fitness_mean
         );
-        for v in &c.x {
-            csv += &format!(",{v}");
-        }
+        csv += &param_values(&c.x);
         csv.push('\n');
     }
     write_atomic(&stage.dir.join("selection.csv"), &csv)?;

@@ -1,7 +1,7 @@
 //! Helpers shared by the subcommands: resolving gait arguments and writing files.
 
 use anyhow::{Context, Result, bail};
-use gait::GaitFile;
+use gait::{GaitFile, Model};
 use std::path::Path;
 
 /// Resolves GAIT: a preset name (`paper:…`, `learned:…`) or a gait file path.
@@ -41,4 +41,19 @@ pub fn apply_transfer(file: &mut GaitFile, scale: Option<f64>, period: Option<f6
         file.transfer.period = Some(p);
     }
     Ok(())
+}
+
+/// The columns that end a CSV row describing a walk: one per parameter of `model`, named as in
+/// gait files (",Oh,A,…"); history.csv and selection.csv share them.
+pub fn param_columns(model: Model) -> String {
+    model
+        .params()
+        .iter()
+        .map(|p| format!(",{}", p.name()))
+        .collect()
+}
+
+/// A walk's parameter vector for those columns (",v1,v2,…", full precision).
+pub fn param_values(x: &[f64]) -> String {
+    x.iter().map(|v| format!(",{v}")).collect()
 }
