@@ -66,6 +66,18 @@ impl Default for ExperimentConfig {
     }
 }
 
+impl ExperimentConfig {
+    /// This protocol with domain randomization on: its own [randomization] ranges when it has
+    /// them, else the defaults in [`crate::noise`]. The one rule for `--randomize` and for the
+    /// transfer leg of `optimize --transfer-scale`.
+    pub fn randomized(&self) -> ExperimentConfig {
+        ExperimentConfig {
+            randomization: Some(self.randomization.unwrap_or_default()),
+            ..self.clone()
+        }
+    }
+}
+
 /// The outcome of one run.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct RunResult {
@@ -489,7 +501,23 @@ pub fn run_once<M: mujoco_rs::wrappers::mj_model::traits::ModelType>(
 
 #[cfg(test)]
 mod tests {
-    use super::Delay;
+    use super::{Delay, DomainRandomization, ExperimentConfig};
+
+    #[test]
+    fn randomized_keeps_a_protocols_own_ranges() {
+        let plain = ExperimentConfig::default();
+        assert_eq!(plain.randomized().randomization, Some(Default::default()));
+        let dr = DomainRandomization {
+            friction: [0.95, 1.05],
+            ..Default::default()
+        };
+        let own = ExperimentConfig {
+            randomization: Some(dr),
+            ..Default::default()
+        };
+        assert_eq!(own.randomized().randomization, Some(dr));
+        assert_eq!(own.randomized().noise, own.noise);
+    }
 
     #[test]
     fn delay_returns_the_targets_of_n_periods_ago() {

@@ -23,7 +23,8 @@ const TRANSFER_SEED: u64 = 0x7472_616e_7366_6572;
 
 impl Objective {
     /// The run's protocol `exp`, plus, with `transfer_scale`, the transfer leg: the same protocol
-    /// with domain randomization on and every amplitude × the scale.
+    /// with domain randomization on (`exp`'s own ranges if it has them) and every amplitude × the
+    /// scale.
     pub fn new(
         robot: &Arc<Robot>,
         exp: &ExperimentConfig,
@@ -34,11 +35,10 @@ impl Objective {
     ) -> Objective {
         let mut legs = vec![(Evaluator::new(robot.clone(), exp.clone(), threads), 1.0)];
         if let Some(scale) = transfer_scale {
-            let transfer = ExperimentConfig {
-                randomization: Some(Default::default()),
-                ..exp.clone()
-            };
-            legs.push((Evaluator::new(robot.clone(), transfer, threads), scale));
+            legs.push((
+                Evaluator::new(robot.clone(), exp.randomized(), threads),
+                scale,
+            ));
         }
         Objective { legs, model, knee }
     }
@@ -86,5 +86,40 @@ impl Objective {
             );
         }
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_transfer_leg_uses_the_protocols_own_randomization() {
+        let robot = Arc::new(Robot::load("robonova").unwrap());
+        let dr = sim::DomainRandomization {
+            friction: [0.95, 1.05],
+            ..Default::default()
+        };
+        let exp = ExperimentConfig {
+            randomization: Some(dr),
+            ..Default::default()
+        };
+        let o = Objective::new(&robot, &exp, 1, Some(0.6), Model::Am, Default::default());
+        assert_eq!(o.legs.len(), 2);
+        assert_eq!(o.legs[1].0.config.randomization, Some(dr));
+        assert_eq!(o.legs[1].1, 0.6);
+        let plain = Objective::new(
+            &robot,
+            &ExperimentConfig::default(),
+            1,
+            Some(0.6),
+            Model::Am,
+            Default::default(),
+        );
+        assert_eq!(plain.legs[0].0.config.randomization, None);
+        assert_eq!(
+            plain.legs[1].0.config.randomization,
+            Some(Default::default())
+        );
     }
 }

@@ -48,8 +48,8 @@ impl ProtocolArgs {
                 }
             }
         };
-        if self.randomize && config.randomization.is_none() {
-            config.randomization = Some(Default::default());
+        if self.randomize {
+            config = config.randomized();
         }
         if self.no_push {
             config.noise.push_rate = 0.0;
