@@ -50,10 +50,9 @@ impl Evaluator {
         log: Option<&mut Trajectory>,
     ) -> RunResult {
         let mut rng = stream(seed, index, run);
-        match &self.config.randomization {
+        match self.draw_from(&mut rng) {
             None => run_once(&self.robot, data, gait, &self.config, &mut rng, None, log),
-            Some(dr) => {
-                let draw = DrDraw::draw(dr, &self.robot, &mut rng);
+            Some(draw) => {
                 let model = draw.apply(&self.robot);
                 let mut d = MjData::new(&model);
                 run_once(
@@ -67,6 +66,19 @@ impl Evaluator {
                 )
             }
         }
+    }
+
+    /// The domain-randomization draw of candidate `index`, run `run` (None when randomization is
+    /// off): the very draw [`Evaluator::run`] makes, so a trial table can list it beside the
+    /// trial's outcome.
+    pub fn draw(&self, seed: u64, index: u64, run: u64) -> Option<DrDraw> {
+        self.draw_from(&mut stream(seed, index, run))
+    }
+
+    /// A run's randomization, drawn first from its noise stream.
+    fn draw_from(&self, rng: &mut rand_chacha::ChaCha8Rng) -> Option<DrDraw> {
+        let dr = self.config.randomization.as_ref()?;
+        Some(DrDraw::draw(dr, &self.robot, rng))
     }
 
     /// Evaluates every walk (`runs` runs each); candidate i uses noise index `first_index + i`.

@@ -195,6 +195,36 @@ impl DrDraw {
         }
     }
 
+    /// The draw as named numbers, for a trial table beside each trial's outcome: `friction`,
+    /// `servo_strength`, `servo_speed` (scales), `latency` (control periods), `mass` (the robot's
+    /// total mass scale), `com_shift` (the largest per-body COM shift, m), then
+    /// `offset:<joint>` and `backlash:<joint>` (rad) for each actuated joint.
+    pub fn columns(&self, robot: &Robot) -> Vec<(String, f64)> {
+        let masses = robot.model.body_mass();
+        let total: f64 = masses.iter().sum();
+        let scaled: f64 = masses.iter().zip(&self.mass).map(|(m, k)| m * k).sum();
+        let com = self
+            .com
+            .iter()
+            .flat_map(|c| c.iter().map(|v| v.abs()))
+            .fold(0.0, f64::max);
+        let mut out = vec![
+            ("friction".to_string(), self.friction),
+            ("servo_strength".to_string(), self.strength),
+            ("servo_speed".to_string(), self.speed),
+            ("latency".to_string(), self.latency as f64),
+            ("mass".to_string(), scaled / total.max(f64::MIN_POSITIVE)),
+            ("com_shift".to_string(), com),
+        ];
+        for (a, v) in robot.actuated.iter().zip(&self.offsets) {
+            out.push((format!("offset:{}", a.joint), *v));
+        }
+        for (a, v) in robot.actuated.iter().zip(&self.backlash) {
+            out.push((format!("backlash:{}", a.joint), *v));
+        }
+        out
+    }
+
     /// A copy of the robot's model with this draw applied.
     pub fn apply(&self, robot: &Robot) -> MjModel {
         let mut m = robot.model.clone();

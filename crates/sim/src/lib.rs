@@ -18,7 +18,7 @@ pub mod servo;
 pub mod stand;
 
 pub use batch::Evaluator;
-pub use experiment::{Evaluation, ExperimentConfig, RunResult, Trajectory};
+pub use experiment::{DrDraw, Evaluation, ExperimentConfig, RunResult, Trajectory};
 /// The MuJoCo bindings this crate is built on, for dependents that hold simulation state.
 pub use mujoco_rs;
 pub use noise::{DomainRandomization, NoiseConfig};

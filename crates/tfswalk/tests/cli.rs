@@ -461,6 +461,104 @@ fn transfer_scale_adds_a_randomized_scaled_leg_to_every_evaluation() {
         ],
         "--transfer-scale",
     );
+    // The transfer leg's own protocol file: recorded, randomized, with the run's --runs.
+    let own = tmp("transfer-own");
+    std::fs::create_dir_all(&own).unwrap();
+    let file = own.join("leg.toml");
+    std::fs::write(
+        &file,
+        "walk_s = 2.0\nruns = 7\n[randomization]\nservo_speed = [1.0, 1.1]\n",
+    )
+    .unwrap();
+    let f = file.to_str().unwrap();
+    let run = own.join("run");
+    tiny_cmaes(
+        run.to_str().unwrap(),
+        "10",
+        &["--transfer-scale", "0.6", "--transfer-protocol", f],
+    );
+    let config: serde_json::Value = serde_json::from_str(&read(&run.join("config.json"))).unwrap();
+    let leg = &config["transfer_experiment"];
+    assert_eq!(leg["walk_s"], 2.0);
+    assert_eq!(leg["runs"], 1);
+    assert_eq!(leg["randomization"]["servo_speed"][0], 1.0);
+    assert_eq!(config["experiment"]["walk_s"], 20.0);
+    assert!(config["experiment"]["randomization"].is_null());
+    let g: serde_json::Value = serde_json::from_str(&read(&run.join("best_gait.json"))).unwrap();
+    assert!(
+        g["provenance"]["command"]
+            .as_str()
+            .unwrap()
+            .contains(&format!("--transfer-protocol {f}"))
+    );
+    let o = tmp("transfer-own-bad");
+    fails(
+        &[
+            "optimize",
+            "--transfer-protocol",
+            f,
+            "--out",
+            o.to_str().unwrap(),
+        ],
+        "--transfer-scale",
+    );
+    fails(
+        &[
+            "optimize",
+            "--transfer-scale",
+            "0.6",
+            "--transfer-protocol",
+            "/no/leg.toml",
+            "--out",
+            o.to_str().unwrap(),
+        ],
+        "/no/leg.toml",
+    );
+}
+
+#[test]
+fn evaluate_under_randomization_lists_each_trials_draw() {
+    let dir = tmp("draws");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("dr.toml");
+    std::fs::write(
+        &file,
+        "walk_s = 2.0\n[randomization]\nfriction = [0.9, 0.95]\nservo_speed = [1.0, 1.1]\n",
+    )
+    .unwrap();
+    let out = |name: &str, protocol: &[&str]| {
+        let o = dir.join(name);
+        let mut args = vec![
+            "evaluate",
+            "--gait",
+            "learned:robonova",
+            "--trials",
+            "3",
+            "--out",
+            o.to_str().unwrap(),
+        ];
+        args.extend_from_slice(protocol);
+        ok(&args);
+        read(&o.join("trials.csv"))
+    };
+    let csv = out("dr", &["--protocol", file.to_str().unwrap()]);
+    let rows: Vec<Vec<&str>> = csv.lines().map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 4, "{csv}");
+    let col = |name: &str| rows[0].iter().position(|c| *c == name).expect(name);
+    for row in &rows[1..] {
+        assert_eq!(row.len(), rows[0].len());
+        let f: f64 = row[col("dr_friction")].parse().unwrap();
+        assert!((0.9..=0.95).contains(&f), "{f}");
+        let v: f64 = row[col("dr_servo_speed")].parse().unwrap();
+        assert!((1.0..=1.1).contains(&v), "{v}");
+        let o: f64 = row[col("dr_offset:l_knee")].parse().unwrap();
+        assert!(o.abs() <= 0.02, "{o}");
+    }
+    // The draws differ between trials and repeat with the seed.
+    assert_ne!(rows[1][col("dr_friction")], rows[2][col("dr_friction")]);
+    assert_eq!(csv, out("again", &["--protocol", file.to_str().unwrap()]));
+    // Without randomization there is nothing to list.
+    assert!(!out("plain", &[]).lines().next().unwrap().contains("dr_"));
 }
 
 #[test]

@@ -100,20 +100,51 @@ impl TrialStats {
     }
 }
 
-/// Per-trial CSV.
-pub fn trials_csv(runs: &[RunResult]) -> String {
-    let mut s = String::from("trial,x,y,time,fell,unstable,stayed,diverged,punishment,fitness\n");
+/// One trial's domain-randomization draw as named numbers ([`sim::DrDraw::columns`]).
+pub type DrawColumns = Vec<(String, f64)>;
+
+/// Per-trial CSV; with `draws` (one per trial, under domain randomization) each row also lists
+/// its trial's draw, so falls can be traced to the friction, offsets, ... that caused them.
+pub fn trials_csv(runs: &[RunResult], draws: &[DrawColumns]) -> String {
+    let mut s = String::from("trial,x,y,time,fell,unstable,stayed,diverged,punishment,fitness");
+    for (name, _) in draws.first().into_iter().flatten() {
+        s += &format!(",dr_{name}");
+    }
+    s.push('\n');
     for (i, r) in runs.iter().enumerate() {
         s += &format!(
-            "{i},{:.6},{:.6},{:.3},{},{},{},{},{},{:.6}\n",
+            "{i},{:.6},{:.6},{:.3},{},{},{},{},{},{:.6}",
             r.x, r.y, r.time, r.fell, r.unstable, r.stayed, r.diverged, r.punishment, r.fitness
         );
+        for (_, v) in draws.get(i).into_iter().flatten() {
+            s += &format!(",{v:.6}");
+        }
+        s.push('\n');
     }
     s
 }
 
+/// What `evaluate` measured: each trial with its trajectory, the robot's name, and each trial's
+/// randomization draw (empty without `--randomize`).
+pub struct Trials {
+    /// Each trial's outcome and trajectory.
+    pub results: Vec<(RunResult, Trajectory)>,
+    /// The robot's name.
+    pub robot: String,
+    /// Each trial's randomization draw (empty when randomization is off).
+    pub draws: Vec<DrawColumns>,
+}
+
+/// The randomization draw of each of `trials` trials (noise index 0, as [`Evaluator::trials`]);
+/// empty when `ev` does not randomize.
+pub fn draw_columns(ev: &Evaluator, seed: u64, trials: usize) -> Vec<DrawColumns> {
+    (0..trials as u64)
+        .filter_map(|r| ev.draw(seed, 0, r).map(|d| d.columns(&ev.robot)))
+        .collect()
+}
+
 /// Runs the trials and returns results with trajectories.
-pub fn run_trials(a: &EvaluateArgs) -> Result<(Vec<(RunResult, Trajectory)>, String)> {
+pub fn run_trials(a: &EvaluateArgs) -> Result<Trials> {
     anyhow::ensure!(a.run.trials > 0, "--trials must be at least 1");
     let robot = Arc::new(load_robot(&a.robot)?);
     let mut file = load_gait(&a.gait)?;
@@ -121,21 +152,25 @@ pub fn run_trials(a: &EvaluateArgs) -> Result<(Vec<(RunResult, Trajectory)>, Str
     let gait = file.gait();
     let config = a.protocol.config()?;
     let ev = Evaluator::new(robot.clone(), config, a.run.threads);
-    Ok((
-        ev.trials(&gait, a.run.trials, a.run.seed, 0),
-        robot.name().to_string(),
-    ))
+    let draws = draw_columns(&ev, a.run.seed, a.run.trials);
+    Ok(Trials {
+        results: ev.trials(&gait, a.run.trials, a.run.seed, 0),
+        robot: robot.name().to_string(),
+        draws,
+    })
 }
 
-/// Writes trials.csv, the trajectories and the X–Y plot (`xy.png`, `xy.svg`) into `dir`.
+/// Writes trials.csv (with each trial's randomization `draws`, if any), the trajectories and the
+/// X–Y plot (`xy.png`, `xy.svg`) into `dir`.
 pub fn write_outputs(
     dir: &std::path::Path,
     results: &[(RunResult, Trajectory)],
+    draws: &[DrawColumns],
     title: &str,
 ) -> Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let runs: Vec<RunResult> = results.iter().map(|r| r.0).collect();
-    write_atomic(&dir.join("trials.csv"), &trials_csv(&runs))?;
+    write_atomic(&dir.join("trials.csv"), &trials_csv(&runs, draws))?;
     let tdir = dir.join("trajectories");
     std::fs::create_dir_all(&tdir).with_context(|| format!("cannot create {}", tdir.display()))?;
     for (i, (_, t)) in results.iter().enumerate() {
@@ -148,7 +183,11 @@ pub fn write_outputs(
 
 /// Runs `tfswalk evaluate`.
 pub fn run(a: EvaluateArgs) -> Result<()> {
-    let (results, robot) = run_trials(&a)?;
+    let Trials {
+        results,
+        robot,
+        draws,
+    } = run_trials(&a)?;
     let runs: Vec<RunResult> = results.iter().map(|r| r.0).collect();
     let s = TrialStats::of(&runs);
     if let Some(dir) = &a.out {
@@ -156,7 +195,7 @@ pub fn run(a: EvaluateArgs) -> Result<()> {
             "Torso X–Y paths: {} on {robot}, {} trials",
             a.gait, a.run.trials
         );
-        write_outputs(dir, &results, &title)?;
+        write_outputs(dir, &results, &draws, &title)?;
     }
     s.print(a.json, &format!("{} on {robot}", a.gait), a.run.seed)
 }

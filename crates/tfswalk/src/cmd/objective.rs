@@ -22,25 +22,31 @@ pub struct Objective {
 const TRANSFER_SEED: u64 = 0x7472_616e_7366_6572;
 
 impl Objective {
-    /// The run's protocol `exp`, plus, with `transfer_scale`, the transfer leg: the same protocol
-    /// with domain randomization on (`exp`'s own ranges if it has them) and every amplitude × the
-    /// scale.
+    /// The run's protocol `exp`, plus, with `transfer = Some((protocol, scale))`, the transfer
+    /// leg: the walk with every amplitude × `scale` under `protocol` (see [`Objective::transfer`]).
     pub fn new(
         robot: &Arc<Robot>,
         exp: &ExperimentConfig,
         threads: usize,
-        transfer_scale: Option<f64>,
+        transfer: Option<(ExperimentConfig, f64)>,
         model: Model,
         knee: gait::KneeVariant,
     ) -> Objective {
         let mut legs = vec![(Evaluator::new(robot.clone(), exp.clone(), threads), 1.0)];
-        if let Some(scale) = transfer_scale {
-            legs.push((
-                Evaluator::new(robot.clone(), exp.randomized(), threads),
-                scale,
-            ));
+        if let Some((protocol, scale)) = transfer {
+            legs.push((Evaluator::new(robot.clone(), protocol, threads), scale));
         }
         Objective { legs, model, knee }
+    }
+
+    /// The transfer leg's protocol: `own` (a `--transfer-protocol` file's) if given, else the
+    /// run's protocol `exp`; either way with domain randomization on (its own ranges if it has
+    /// them) and `exp`'s runs per evaluation.
+    pub fn transfer(exp: &ExperimentConfig, own: Option<ExperimentConfig>) -> ExperimentConfig {
+        ExperimentConfig {
+            runs: exp.runs,
+            ..own.unwrap_or_else(|| exp.clone()).randomized()
+        }
     }
 
     /// The walk at point `x` of the search box, its amplitudes × `scale`.
@@ -104,15 +110,25 @@ mod tests {
             randomization: Some(dr),
             ..Default::default()
         };
-        let o = Objective::new(&robot, &exp, 1, Some(0.6), Model::Am, Default::default());
+        let t = Objective::transfer(&exp, None);
+        let o = Objective::new(
+            &robot,
+            &exp,
+            1,
+            Some((t, 0.6)),
+            Model::Am,
+            Default::default(),
+        );
         assert_eq!(o.legs.len(), 2);
         assert_eq!(o.legs[1].0.config.randomization, Some(dr));
         assert_eq!(o.legs[1].1, 0.6);
+        let plain_exp = ExperimentConfig::default();
+        let t = Objective::transfer(&plain_exp, None);
         let plain = Objective::new(
             &robot,
-            &ExperimentConfig::default(),
+            &plain_exp,
             1,
-            Some(0.6),
+            Some((t, 0.6)),
             Model::Am,
             Default::default(),
         );

@@ -94,10 +94,23 @@ pub struct OptimizeArgs {
     /// both halves' eq. 9 (--runs runs each); the selection stage counts both halves' falls.
     #[arg(long)]
     pub transfer_scale: Option<f64>,
+    /// The transfer leg's own protocol file (same format as --protocol; needs
+    /// --transfer-scale): e.g. narrower randomization ranges that hold the draws a walk fails on
+    /// (evaluate --randomize --out lists each trial's draw). Randomization is on in it (its
+    /// [randomization] ranges, else the defaults), --runs and --no-push apply. Default: the run's
+    /// protocol with randomization on.
+    #[arg(long, value_name = "FILE")]
+    pub transfer_protocol: Option<PathBuf>,
 }
 
 /// The configuration stored with a run (compared on resume).
-fn config_json(a: &OptimizeArgs, robot: &sim::Robot, exp: &ExperimentConfig) -> serde_json::Value {
+/// `transfer` is the transfer leg's protocol when a --transfer-protocol file gave it.
+fn config_json(
+    a: &OptimizeArgs,
+    robot: &sim::Robot,
+    exp: &ExperimentConfig,
+    transfer: Option<&ExperimentConfig>,
+) -> serde_json::Value {
     let mut config = json!({
         "robot": a.robot,
         "robot_name": robot.name(),
@@ -115,6 +128,9 @@ fn config_json(a: &OptimizeArgs, robot: &sim::Robot, exp: &ExperimentConfig) -> 
     // Only when set, so the checkpoints of runs without it still resume.
     if let Some(t) = a.transfer_scale {
         config["transfer_scale"] = json!(t);
+    }
+    if let Some(t) = transfer {
+        config["transfer_experiment"] = json!(t);
     }
     config
 }
@@ -261,6 +277,10 @@ pub fn optimize(a: &OptimizeArgs, stop: &AtomicBool) -> Result<Outcome> {
         "--transfer-scale must be a positive number (the paper's transfer used 0.6)"
     );
     anyhow::ensure!(
+        a.transfer_protocol.is_none() || a.transfer_scale.is_some(),
+        "--transfer-protocol is the transfer leg's protocol: it needs --transfer-scale"
+    );
+    anyhow::ensure!(
         a.select == 0 || a.select_trials > 0,
         "--select-trials must be at least 1"
     );
@@ -279,7 +299,26 @@ pub fn optimize(a: &OptimizeArgs, stop: &AtomicBool) -> Result<Outcome> {
         runs: a.runs,
         ..a.protocol.config()?
     };
-    let config = config_json(a, &robot, &exp);
+    let own_transfer = match &a.transfer_protocol {
+        None => None,
+        Some(path) => Some(
+            super::protocol::ProtocolArgs {
+                protocol: Some(path.clone()),
+                randomize: true,
+                no_push: a.protocol.no_push,
+            }
+            .config()?,
+        ),
+    };
+    let transfer = a
+        .transfer_scale
+        .map(|s| (Objective::transfer(&exp, own_transfer.clone()), s));
+    let config = config_json(
+        a,
+        &robot,
+        &exp,
+        own_transfer.as_ref().and(transfer.as_ref().map(|t| &t.0)),
+    );
     let (mut opt, mut state) = if a.resume {
         if !ck_path.exists() {
             bail!(
@@ -340,14 +379,15 @@ pub fn optimize(a: &OptimizeArgs, stop: &AtomicBool) -> Result<Outcome> {
         &dir.join("config.json"),
         &serde_json::to_string_pretty(&config)?,
     )?;
-    let objective = Objective::new(&robot, &exp, a.threads, a.transfer_scale, a.model, a.knee);
+    let objective = Objective::new(&robot, &exp, a.threads, transfer, a.model, a.knee);
     let provenance = json!({
         "command": format!(
             "tfswalk optimize --robot {} --model {} --algo {} --evals {} --runs {} --seed {}{}{}",
             a.robot, a.model.name(), a.algo.name(), a.evals, a.runs, a.seed,
             if a.knee == gait::KneeVariant::Paper { String::new() } else { format!(" --knee {}", a.knee.name()) }
                 + &a.protocol.flags()
-                + &a.transfer_scale.map(|t| format!(" --transfer-scale {t}")).unwrap_or_default(),
+                + &a.transfer_scale.map(|t| format!(" --transfer-scale {t}")).unwrap_or_default()
+                + &a.transfer_protocol.as_ref().map(|p| format!(" --transfer-protocol {}", p.display())).unwrap_or_default(),
             a.init.as_ref().map(|i| format!(" --init {i} --sigma0 {}", a.sigma0)).unwrap_or_default()
         ),
         "seed": a.seed,

@@ -142,7 +142,7 @@ pub fn run(c: RcssCmd) -> Result<()> {
                     "Torso X–Y paths in rcssservermj: {} on {robot}, {} trials",
                     a.gait, a.trials
                 );
-                write_outputs(dir, &results, &title)?;
+                write_outputs(dir, &results, &[], &title)?;
             }
             let runs: Vec<RunResult> = results.iter().map(|r| r.0).collect();
             TrialStats::of(&runs).print(

@@ -2,7 +2,7 @@
 //! Figs. 5–6), the best walk's joint trajectories (Fig. 11), the X–Y torso paths of its evaluation
 //! trials (Fig. 9) — and `report.md` with Tables 5, 6 and 11 in the paper's layout.
 
-use super::evaluate::{TrialArgs, TrialStats, trials_csv};
+use super::evaluate::{TrialArgs, TrialStats, draw_columns, trials_csv};
 use super::robot::load_robot;
 use super::util::write_atomic;
 use anyhow::{Context, Result, bail};
@@ -236,7 +236,10 @@ pub fn run(a: ReportArgs) -> Result<()> {
         &dir.join("evaluation.json"),
         &serde_json::to_string_pretty(&stats)?,
     )?;
-    write_atomic(&dir.join("evaluation_trials.csv"), &trials_csv(&runs))?;
+    write_atomic(
+        &dir.join("evaluation_trials.csv"),
+        &trials_csv(&runs, &draw_columns(&ev, a.run.seed, a.run.trials)),
+    )?;
     let best_fitness = history.last().map_or(f64::NAN, |h| h.1);
     // With a selection stage (`optimize --select`), its pick beside the best walk, same trials.
     let mut table6_rows = vec![(label.clone(), best.clone())];

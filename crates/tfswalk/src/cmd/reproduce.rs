@@ -168,6 +168,7 @@ fn run_study(
             select: 0,
             select_trials: 20,
             transfer_scale: None,
+            transfer_protocol: None,
         };
         eprintln!(
             "reproduce: {} {} {} ({evals} evaluations of {runs} runs){}",
