@@ -146,6 +146,15 @@ fn evaluate_prints_the_table_11_keys() {
     assert_eq!(png_size(&dir.join("xy.png")), (1000, 650));
 }
 
+/// Writes `text` to the file `name` in a fresh test folder `dir`; its path.
+fn protocol_file(dir: &str, name: &str, text: &str) -> PathBuf {
+    let dir = tmp(dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join(name);
+    std::fs::write(&file, text).unwrap();
+    file
+}
+
 fn read(p: &Path) -> String {
     std::fs::read_to_string(p).unwrap()
 }
@@ -462,14 +471,12 @@ fn transfer_scale_adds_a_randomized_scaled_leg_to_every_evaluation() {
         "--transfer-scale",
     );
     // The transfer leg's own protocol file: recorded, randomized, with the run's --runs.
-    let own = tmp("transfer-own");
-    std::fs::create_dir_all(&own).unwrap();
-    let file = own.join("leg.toml");
-    std::fs::write(
-        &file,
+    let file = protocol_file(
+        "transfer-own",
+        "leg.toml",
         "walk_s = 2.0\nruns = 7\n[randomization]\nservo_speed = [1.0, 1.1]\n",
-    )
-    .unwrap();
+    );
+    let own = file.parent().unwrap().to_path_buf();
     let f = file.to_str().unwrap();
     let run = own.join("run");
     tiny_cmaes(
@@ -518,14 +525,12 @@ fn transfer_scale_adds_a_randomized_scaled_leg_to_every_evaluation() {
 
 #[test]
 fn evaluate_under_randomization_lists_each_trials_draw() {
-    let dir = tmp("draws");
-    std::fs::create_dir_all(&dir).unwrap();
-    let file = dir.join("dr.toml");
-    std::fs::write(
-        &file,
+    let file = protocol_file(
+        "draws",
+        "dr.toml",
         "walk_s = 2.0\n[randomization]\nfriction = [0.9, 0.95]\nservo_speed = [1.0, 1.1]\n",
-    )
-    .unwrap();
+    );
+    let dir = file.parent().unwrap().to_path_buf();
     let out = |name: &str, protocol: &[&str]| {
         let o = dir.join(name);
         let mut args = vec![
@@ -563,14 +568,12 @@ fn evaluate_under_randomization_lists_each_trials_draw() {
 
 #[test]
 fn a_protocol_file_sets_the_experiment_and_a_bad_one_names_its_field() {
-    let dir = tmp("protocol");
-    std::fs::create_dir_all(&dir).unwrap();
-    let file = dir.join("short.toml");
-    std::fs::write(
-        &file,
+    let file = protocol_file(
+        "protocol",
+        "short.toml",
         "walk_s = 4.0\n[noise]\npush_rate = 0.0\n[randomization]\njoint_offset = 0.01\n",
-    )
-    .unwrap();
+    );
+    let dir = file.parent().unwrap().to_path_buf();
     let f = file.to_str().unwrap();
     let out = ok(&[
         "evaluate",

@@ -110,32 +110,44 @@ mod tests {
             randomization: Some(dr),
             ..Default::default()
         };
-        let t = Objective::transfer(&exp, None);
-        let o = Objective::new(
-            &robot,
-            &exp,
-            1,
-            Some((t, 0.6)),
-            Model::Am,
-            Default::default(),
-        );
+        let with_transfer = |exp: &ExperimentConfig| {
+            let t = Objective::transfer(exp, None);
+            Objective::new(
+                &robot,
+                exp,
+                1,
+                Some((t, 0.6)),
+                Model::Am,
+                Default::default(),
+            )
+        };
+        let o = with_transfer(&exp);
         assert_eq!(o.legs.len(), 2);
         assert_eq!(o.legs[1].0.config.randomization, Some(dr));
         assert_eq!(o.legs[1].1, 0.6);
-        let plain_exp = ExperimentConfig::default();
-        let t = Objective::transfer(&plain_exp, None);
-        let plain = Objective::new(
-            &robot,
-            &plain_exp,
-            1,
-            Some((t, 0.6)),
-            Model::Am,
-            Default::default(),
-        );
+        let plain = with_transfer(&ExperimentConfig::default());
         assert_eq!(plain.legs[0].0.config.randomization, None);
         assert_eq!(
             plain.legs[1].0.config.randomization,
             Some(Default::default())
         );
+    }
+
+    #[test]
+    fn a_transfer_protocol_replaces_the_runs_own_but_keeps_its_runs() {
+        let exp = ExperimentConfig {
+            runs: 4,
+            ..Default::default()
+        };
+        let own = ExperimentConfig {
+            walk_s: 7.0,
+            runs: 9,
+            ..Default::default()
+        };
+        let t = Objective::transfer(&exp, Some(own));
+        assert_eq!(t.walk_s, 7.0);
+        assert_eq!(t.runs, 4);
+        assert_eq!(t.randomization, Some(Default::default()));
+        assert_eq!(Objective::transfer(&exp, None).walk_s, exp.walk_s);
     }
 }
