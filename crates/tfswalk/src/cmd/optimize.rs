@@ -299,26 +299,29 @@ pub fn optimize(a: &OptimizeArgs, stop: &AtomicBool) -> Result<Outcome> {
         runs: a.runs,
         ..a.protocol.config()?
     };
-    let own_transfer = match &a.transfer_protocol {
-        None => None,
-        Some(path) => Some(
+    // The transfer leg's protocol file, loaded as --protocol is (Objective::transfer turns its
+    // randomization on).
+    let own_transfer = a
+        .transfer_protocol
+        .as_ref()
+        .map(|path| {
             super::protocol::ProtocolArgs {
                 protocol: Some(path.clone()),
-                randomize: true,
+                randomize: false,
                 no_push: a.protocol.no_push,
             }
-            .config()?,
-        ),
-    };
+            .config()
+        })
+        .transpose()?;
     let transfer = a
         .transfer_scale
-        .map(|s| (Objective::transfer(&exp, own_transfer.clone()), s));
-    let config = config_json(
-        a,
-        &robot,
-        &exp,
-        own_transfer.as_ref().and(transfer.as_ref().map(|t| &t.0)),
-    );
+        .map(|s| (Objective::transfer(&exp, own_transfer), s));
+    // Recorded only when a file gave it, so runs without one keep their config.json (and resume).
+    let recorded = transfer
+        .as_ref()
+        .filter(|_| a.transfer_protocol.is_some())
+        .map(|t| &t.0);
+    let config = config_json(a, &robot, &exp, recorded);
     let (mut opt, mut state) = if a.resume {
         if !ck_path.exists() {
             bail!(
