@@ -417,6 +417,12 @@ mod tests {
         let path = dir.join("g.json");
         g.save(&path).unwrap();
         assert_eq!(GaitFile::load(&path).unwrap(), g);
+        // An XM walk keeps its extra terms.
+        g.model = Model::Xm;
+        g.params.set(Param::Ps, -0.07);
+        g.params.set(Param::Sc, 0.03);
+        let back = GaitFile::from_json(&g.to_json().to_string()).unwrap();
+        assert_eq!(back, g);
         let e = GaitFile::load(&dir.join("missing.json"))
             .unwrap_err()
             .to_string();
@@ -460,8 +466,13 @@ mod tests {
         assert!(err(v).contains("unknown field 'colour'"));
 
         let mut v = base();
-        v["model"] = json!("xm");
+        v["model"] = json!("zm");
         assert!(err(v).contains("field 'model'"));
+
+        // An XM file must give XM's extra terms too.
+        let mut v = base();
+        v["model"] = json!("xm");
+        assert!(err(v).contains("missing field 'parameters.Hc'"));
 
         let mut v = base();
         v["transfer"] = json!({"amplitude_scale": "big"});

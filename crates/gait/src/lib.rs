@@ -1,8 +1,10 @@
 //! The paper's truncated-Fourier-series (TFS) walking models as pure functions of time.
 //!
-//! * [`model`] — the models SM, AM, CM and their parameters, in the paper's order and names.
+//! * [`model`] — the models SM, AM, CM and their parameters, in the paper's order and names, and
+//!   XM: CM plus seven extra Fourier terms (this project's, not the paper's; zero terms give CM).
 //! * [`space`] — search spaces (Table 1, Table 9, custom) with named bounds and unit-cube mapping.
-//! * [`tfs`] — the gait equations (eq. 1, 2, 5, 6), the start-up ramp and joint targets.
+//! * [`tfs`] — the gait equations (eq. 1, 2, 5, 6; XM's terms added to them), the start-up ramp and
+//!   joint targets.
 //! * [`file`] — gait files (JSON) with optional transfer adjustments.
 //! * [`preset`] — the paper's published best parameter sets (Tables 6 and 10).
 //!
@@ -20,6 +22,8 @@
 //!   value, so the same positive constant E makes the mirror-image motion on the right side.
 //!   The ankle roll counter-rotates the hip roll of the same leg (θar = −θhr), keeping the sole
 //!   parallel to the torso in the coronal plane.
+//! * XM's **sway** (Ss, Sc) is added to both hip rolls with the same raw sign (not mirrored), ankle
+//!   rolls counter-rotating: both legs lean the same way and the torso moves sideways, upright.
 //! * the **right** side follows its left twin shifted by half a period: f_right(t) = f_left(t + T/2).
 //!
 //! A robot maps these onto its own joints with one sign per joint (see the `sim` crate's robot files).

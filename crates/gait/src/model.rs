@@ -1,4 +1,5 @@
-//! The walking models (SM, AM, CM) and their parameters, in the paper's order and names.
+//! The walking models (SM, AM, CM) and their parameters, in the paper's order and names, and XM,
+//! this project's extension of CM with extra Fourier terms (not in the paper; zero terms give CM).
 
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -28,10 +29,29 @@ pub enum Param {
     Dm,
     /// Hip roll (coronal sway) amplitude E (rad).
     E,
+    /// XM only: hip pitch cosine term Hc (rad), θh += Hc·cos(2πt/T). Moves the hip's swing
+    /// against the half-period boundaries, so a swing foot can land ahead of the hip.
+    Hc,
+    /// XM only: hip pitch second-harmonic sine term H2s (rad), θh += H2s·sin(4πt/T).
+    H2s,
+    /// XM only: hip pitch second-harmonic cosine term H2c (rad), θh += H2c·cos(4πt/T).
+    H2c,
+    /// XM only: ankle pitch sine term Ps (rad) beyond the parallel-sole rule (push-off).
+    Ps,
+    /// XM only: ankle pitch cosine term Pc (rad) beyond the parallel-sole rule.
+    Pc,
+    /// XM only: lateral sway sine term Ss (rad): both hip rolls += Ss·sin(2πt/T), ankle rolls
+    /// counter-rotate, so the torso shifts sideways over the stance foot and stays upright.
+    Ss,
+    /// XM only: lateral sway cosine term Sc (rad).
+    Sc,
 }
 
-/// Every parameter, in the paper's order.
-pub const ALL_PARAMS: [Param; 10] = [
+/// Number of parameters of the largest model (XM).
+pub const NUM_PARAMS: usize = 17;
+
+/// Every parameter: the paper's ten in its order, then XM's extra terms.
+pub const ALL_PARAMS: [Param; NUM_PARAMS] = [
     Param::Oh,
     Param::A,
     Param::B,
@@ -42,6 +62,13 @@ pub const ALL_PARAMS: [Param; 10] = [
     Param::Dp,
     Param::Dm,
     Param::E,
+    Param::Hc,
+    Param::H2s,
+    Param::H2c,
+    Param::Ps,
+    Param::Pc,
+    Param::Ss,
+    Param::Sc,
 ];
 
 impl Param {
@@ -58,6 +85,13 @@ impl Param {
             Param::Dp => "Dp",
             Param::Dm => "Dm",
             Param::E => "E",
+            Param::Hc => "Hc",
+            Param::H2s => "H2s",
+            Param::H2c => "H2c",
+            Param::Ps => "Ps",
+            Param::Pc => "Pc",
+            Param::Ss => "Ss",
+            Param::Sc => "Sc",
         }
     }
 
@@ -70,12 +104,10 @@ impl Param {
         }
     }
 
-    /// Whether the start-up ramp scales this parameter (the amplitudes A, B, C, D+, D−, E).
+    /// Whether the start-up ramp scales this parameter: every amplitude (A, B, C, D+, D−, E and
+    /// XM's extra terms), i.e. everything but the offsets Oh, Ok, the phase τ and the period T.
     pub fn is_amplitude(self) -> bool {
-        matches!(
-            self,
-            Param::A | Param::B | Param::C | Param::Dp | Param::Dm | Param::E
-        )
+        !matches!(self, Param::Oh | Param::Ok | Param::Tau | Param::T)
     }
 
     /// Looks a parameter up by its name (exact, case-sensitive: `Oh`, `tau`, `Dp` …).
@@ -100,6 +132,10 @@ pub enum Model {
     Am,
     /// AM plus hip-roll coronal sway (10 parameters).
     Cm,
+    /// Not in the paper: CM plus seven extra Fourier terms (17 parameters) — a hip pitch cosine
+    /// and second harmonic, an ankle pitch term beyond the parallel-sole rule, a lateral sway.
+    /// With every extra term zero it is exactly CM, so a CM walk is a starting point for it.
+    Xm,
 }
 
 impl Model {
@@ -109,7 +145,19 @@ impl Model {
             Model::Sm => &ALL_PARAMS[..7],
             Model::Am => &ALL_PARAMS[..9],
             Model::Cm => &ALL_PARAMS[..10],
+            Model::Xm => &ALL_PARAMS[..],
         }
+    }
+
+    /// Whether this model uses parameter `p`.
+    pub fn has(self, p: Param) -> bool {
+        self.params().contains(&p)
+    }
+
+    /// Whether every parameter of `other` is one of this model's (SM ⊂ AM ⊂ CM ⊂ XM). A walk of
+    /// `other` is then a walk of this model with the missing parameters zero, and moves the same.
+    pub fn contains(self, other: Model) -> bool {
+        other.params().iter().all(|p| self.has(*p))
     }
 
     /// Number of parameters D.
@@ -123,6 +171,7 @@ impl Model {
             Model::Sm => "sm",
             Model::Am => "am",
             Model::Cm => "cm",
+            Model::Xm => "xm",
         }
     }
 }
@@ -140,18 +189,19 @@ impl FromStr for Model {
             "sm" => Ok(Model::Sm),
             "am" => Ok(Model::Am),
             "cm" => Ok(Model::Cm),
+            "xm" => Ok(Model::Xm),
             _ => Err(format!(
-                "unknown walking model '{s}' (expected sm, am or cm)"
+                "unknown walking model '{s}' (expected sm, am, cm or xm)"
             )),
         }
     }
 }
 
-/// A full set of the ten constants; those a model does not use are zero.
+/// A full set of the constants; those a model does not use are zero.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
 pub struct Params {
     /// Values indexed by [`Param`] order (`ALL_PARAMS`).
-    pub values: [f64; 10],
+    pub values: [f64; NUM_PARAMS],
 }
 
 impl Params {
@@ -180,7 +230,7 @@ impl Params {
         self.values[p as usize] = v;
     }
 
-    /// A copy with every amplitude (A, B, C, D+, D−, E) multiplied by `factor`; offsets, τ and T
+    /// A copy with every amplitude (A, B, C, D+, D−, E, XM's terms) multiplied by `factor`; offsets, τ and T
     /// unchanged. Factor 0 gives the walk's initial posture, held still.
     pub fn scale_amplitudes(&self, factor: f64) -> Params {
         let mut out = *self;
@@ -202,6 +252,9 @@ mod tests {
         assert_eq!(Model::Sm.dim(), 7);
         assert_eq!(Model::Am.dim(), 9);
         assert_eq!(Model::Cm.dim(), 10);
+        assert_eq!(Model::Xm.dim(), 17);
+        assert!(Model::Xm.contains(Model::Cm) && Model::Cm.contains(Model::Sm));
+        assert!(!Model::Am.contains(Model::Cm));
         let names: Vec<_> = Model::Cm.params().iter().map(|p| p.name()).collect();
         assert_eq!(
             names,
@@ -216,6 +269,7 @@ mod tests {
         }
         assert_eq!(Param::from_name("oh"), None);
         assert_eq!("CM".parse::<Model>(), Ok(Model::Cm));
-        assert!("xm".parse::<Model>().is_err());
+        assert_eq!("xm".parse::<Model>(), Ok(Model::Xm));
+        assert!("ym".parse::<Model>().is_err());
     }
 }

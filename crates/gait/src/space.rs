@@ -1,7 +1,7 @@
 //! Search spaces: named bounds per parameter (the paper's Table 1 and Table 9, or a robot's own),
 //! validation of parameter vectors, and the mapping to and from the unit cube used by optimizers.
 
-use crate::model::{ALL_PARAMS, Model, Param, Params};
+use crate::model::{ALL_PARAMS, Model, NUM_PARAMS, Param, Params};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -45,25 +45,46 @@ pub enum ParamError {
     },
 }
 
-/// Bounds for all ten constants, with a name (e.g. "table1").
+/// Bounds for every constant, with a name (e.g. "table1").
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SearchSpace {
     /// A short name shown in messages ("table1", "table9", a robot's own).
     pub name: String,
     /// Bounds indexed in [`ALL_PARAMS`] order.
-    pub bounds: [Bound; 10],
+    pub bounds: [Bound; NUM_PARAMS],
 }
 
 const fn b(lo: f64, hi: f64) -> Bound {
     Bound { lo, hi }
 }
 
+/// The bounds of XM's extra terms (Hc, H2s, H2c, Ps, Pc, Ss, Sc) in every built-in space. The paper
+/// has none; these are ours: ±0.2 rad for the hip and ankle pitch terms, ±0.1 rad for the sway,
+/// each interval centred on 0 (the CM walk).
+pub const XM_BOUNDS: [Bound; 7] = [
+    b(-0.2, 0.2),
+    b(-0.2, 0.2),
+    b(-0.2, 0.2),
+    b(-0.2, 0.2),
+    b(-0.2, 0.2),
+    b(-0.1, 0.1),
+    b(-0.1, 0.1),
+];
+
+/// The paper's ten bounds followed by [`XM_BOUNDS`].
+fn with_xm(paper: [Bound; 10]) -> [Bound; NUM_PARAMS] {
+    let mut out = [b(0.0, 0.0); NUM_PARAMS];
+    out[..10].copy_from_slice(&paper);
+    out[10..].copy_from_slice(&XM_BOUNDS);
+    out
+}
+
 impl SearchSpace {
-    /// Table 1: the Robonova-I search space (USARSim).
+    /// Table 1: the Robonova-I search space (USARSim), plus [`XM_BOUNDS`].
     pub fn table1() -> SearchSpace {
         SearchSpace {
             name: "table1".into(),
-            bounds: [
+            bounds: with_xm([
                 b(-1.5, 0.0),
                 b(0.01, 1.0),
                 b(0.01, 1.0),
@@ -74,15 +95,15 @@ impl SearchSpace {
                 b(0.0, 0.6),
                 b(0.0, 0.6),
                 b(0.0, 0.5),
-            ],
+            ]),
         }
     }
 
-    /// Table 9: the Nao search space (RoboCup 3D soccer simulator).
+    /// Table 9: the Nao search space (RoboCup 3D soccer simulator), plus [`XM_BOUNDS`].
     pub fn table9() -> SearchSpace {
         SearchSpace {
             name: "table9".into(),
-            bounds: [
+            bounds: with_xm([
                 b(-1.0, 0.0),
                 b(0.01, 1.0),
                 b(0.01, 1.0),
@@ -93,7 +114,7 @@ impl SearchSpace {
                 b(0.0, 1.0),
                 b(0.0, 1.0),
                 b(0.0, 0.5),
-            ],
+            ]),
         }
     }
 

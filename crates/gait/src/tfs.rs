@@ -172,7 +172,12 @@ pub struct Gait {
 struct Side {
     hip_pitch: f64,
     knee: f64,
+    /// Ankle pitch beyond the parallel-sole rule (XM's Ps, Pc; 0 otherwise).
+    ankle_pitch: f64,
     hip_roll: f64,
+    /// Lateral sway (XM's Ss, Sc; 0 otherwise): added to the hip roll and counter-rotated at the ankle
+    /// like it, but the same raw value on both legs, so both legs lean the same way.
+    sway: f64,
     shoulder: f64,
 }
 
@@ -216,6 +221,23 @@ impl Gait {
             p.get(Param::B)
         };
         let hip_pitch = p.get(Param::Oh) + scale * hip_amp * s;
+        // XM's extra Fourier terms (zero for SM, AM, CM)
+        let xm = |sin: Param, cos: Param, k: f64| {
+            if self.model.has(sin) {
+                scale * (p.get(sin) * (k * w * phase).sin() + p.get(cos) * (k * w * phase).cos())
+            } else {
+                0.0
+            }
+        };
+        let hip_pitch = hip_pitch
+            + xm(Param::H2s, Param::H2c, 2.0)
+            + if self.model.has(Param::Hc) {
+                scale * p.get(Param::Hc) * (w * phase).cos()
+            } else {
+                0.0
+            };
+        let ankle_pitch = xm(Param::Ps, Param::Pc, 1.0);
+        let sway = xm(Param::Ss, Param::Sc, 1.0);
         // eq. 2 (or the smooth reading)
         let t2 = p.get(Param::Tau) * period;
         let c = scale * p.get(Param::C);
@@ -233,7 +255,7 @@ impl Gait {
                 }
             };
         // eq. 5: the arm swings against the leg of the same side
-        let shoulder = if self.model == Model::Sm {
+        let shoulder = if !self.model.has(Param::Dp) {
             0.0
         } else {
             let d = if first_half {
@@ -244,7 +266,7 @@ impl Gait {
             -scale * d * s
         };
         // eq. 6
-        let hip_roll = if self.model == Model::Cm && first_half {
+        let hip_roll = if self.model.has(Param::E) && first_half {
             scale * p.get(Param::E) * s
         } else {
             0.0
@@ -252,7 +274,9 @@ impl Gait {
         Side {
             hip_pitch,
             knee,
+            ankle_pitch,
             hip_roll,
+            sway,
             shoulder,
         }
     }
@@ -267,9 +291,12 @@ impl Gait {
         for (offset, side, mirror) in [(0, left, 1.0), (6, right, -1.0)] {
             out[offset] = side.hip_pitch;
             out[offset + 1] = side.knee;
-            out[offset + 2] = -(side.hip_pitch + side.knee);
-            out[offset + 3] = mirror * side.hip_roll;
-            out[offset + 4] = -mirror * side.hip_roll;
+            out[offset + 2] = -(side.hip_pitch + side.knee) + side.ankle_pitch;
+            // The sway is mirrored like E and, being a full-period term, so comes out with the same
+            // sign on both legs half a period apart: both legs lean the same way.
+            let roll = mirror * side.hip_roll + mirror * side.sway;
+            out[offset + 3] = roll;
+            out[offset + 4] = -roll;
             out[offset + 5] = side.shoulder;
         }
         out
@@ -488,5 +515,92 @@ mod tests {
         assert!(close(&g.command(&rest, 1.2), &g.initial_posture(), 1e-12));
         assert!(close(&g.command(&rest, 1.5), &g.targets(0.0), 1e-12));
         assert!(close(&g.command(&rest, 2.0), &g.targets(0.5), 1e-12));
+    }
+
+    /// `cm()` as an XM walk with the extra terms set as given.
+    fn xm(terms: &[(Param, f64)]) -> Gait {
+        let mut g = cm();
+        g.model = Model::Xm;
+        for (p, v) in terms {
+            g.params.set(*p, *v);
+        }
+        g
+    }
+
+    #[test]
+    fn xm_with_zero_terms_moves_exactly_as_cm() {
+        let (c, x) = (cm(), xm(&[]));
+        for k in 0..200 {
+            let t = -0.5 + k as f64 * 0.0173;
+            assert_eq!(c.targets(t), x.targets(t), "t {t}");
+        }
+    }
+
+    #[test]
+    fn each_xm_term_moves_only_its_joints() {
+        let base = cm();
+        let idx = |j: GaitJoint| j.index();
+        let (lh, la, lr, lar) = (
+            idx(GaitJoint::LeftHipPitch),
+            idx(GaitJoint::LeftAnklePitch),
+            idx(GaitJoint::LeftHipRoll),
+            idx(GaitJoint::LeftAnkleRoll),
+        );
+        let (rh, ra, rr, rar) = (
+            idx(GaitJoint::RightHipPitch),
+            idx(GaitJoint::RightAnklePitch),
+            idx(GaitJoint::RightHipRoll),
+            idx(GaitJoint::RightAnkleRoll),
+        );
+        let w = 2.0 * PI / base.period();
+        for k in 0..40 {
+            let t = 0.011 + k as f64 * 0.0291;
+            let b = base.targets_scaled(t, 0.5);
+            let diff = |g: Gait| {
+                let x = g.targets_scaled(t, 0.5);
+                let mut d = [0.0; NUM_GAIT_JOINTS];
+                for i in 0..NUM_GAIT_JOINTS {
+                    d[i] = x[i] - b[i];
+                }
+                d
+            };
+            let only = |d: &JointTargets, joints: &[usize]| {
+                (0..NUM_GAIT_JOINTS).all(|i| joints.contains(&i) || d[i].abs() < 1e-12)
+            };
+            // Hip terms: the hip pitch, with the ankle keeping the sole parallel.
+            let d = diff(xm(&[(Param::Hc, 0.1)]));
+            assert!(only(&d, &[lh, la, rh, ra]));
+            assert!((d[lh] - 0.5 * 0.1 * (w * t).cos()).abs() < 1e-12);
+            assert!((d[la] + d[lh]).abs() < 1e-12);
+            let d = diff(xm(&[(Param::H2s, 0.1), (Param::H2c, -0.05)]));
+            let h2 = 0.5 * (0.1 * (2.0 * w * t).sin() - 0.05 * (2.0 * w * t).cos());
+            assert!(only(&d, &[lh, la, rh, ra]) && (d[lh] - h2).abs() < 1e-12);
+            // The second harmonic repeats every half period, so both legs get the same.
+            assert!((d[rh] - h2).abs() < 1e-12);
+            // Ankle terms: the ankle pitch alone.
+            let d = diff(xm(&[(Param::Ps, 0.1), (Param::Pc, 0.04)]));
+            assert!(only(&d, &[la, ra]));
+            assert!((d[la] - 0.5 * (0.1 * (w * t).sin() + 0.04 * (w * t).cos())).abs() < 1e-12);
+            assert!(
+                (d[ra] + d[la]).abs() < 1e-12,
+                "the right leg half a period later"
+            );
+            // Sway: both hip rolls the same raw value, ankle rolls counter-rotating.
+            let d = diff(xm(&[(Param::Ss, 0.05), (Param::Sc, 0.02)]));
+            let s = 0.5 * (0.05 * (w * t).sin() + 0.02 * (w * t).cos());
+            assert!(only(&d, &[lr, lar, rr, rar]));
+            assert!((d[lr] - s).abs() < 1e-12 && (d[rr] - s).abs() < 1e-12);
+            assert!((d[lar] + s).abs() < 1e-12 && (d[rar] + s).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn xm_terms_ramp_and_scale_like_amplitudes() {
+        let g = xm(&[(Param::Ps, 0.1), (Param::Ss, 0.05), (Param::Hc, 0.1)]);
+        assert_eq!(g.targets(0.0), g.initial_posture());
+        let half = g.params.scale_amplitudes(0.5);
+        for p in [Param::Ps, Param::Ss, Param::Hc] {
+            assert_eq!(half.get(p), 0.5 * g.params.get(p));
+        }
     }
 }

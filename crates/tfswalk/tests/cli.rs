@@ -238,7 +238,7 @@ fn bad_input_fails_cleanly() {
         &["evaluate", "--gait", "paper:none"],
         "neither a file nor a preset",
     );
-    fails(&["optimize", "--model", "xm"], "xm");
+    fails(&["optimize", "--model", "zm"], "zm");
     fails(&["optimize", "--algo", "sa"], "sa");
     let dir = tmp("resume-missing");
     fails(
@@ -357,6 +357,69 @@ fn tiny_cmaes(dir: &str, evals: &str, extra: &[&str]) -> String {
     ];
     args.extend_from_slice(extra);
     ok(&args)
+}
+
+#[test]
+fn xm_starts_from_a_smaller_models_walk_and_writes_its_extra_terms() {
+    let dir = tmp("xm");
+    let d = dir.to_str().unwrap();
+    let out = ok(&[
+        "optimize",
+        "--robot",
+        "robonova",
+        "--model",
+        "xm",
+        "--algo",
+        "cmaes",
+        "--init",
+        "learned:robonova",
+        "--sigma0",
+        "0.02",
+        "--evals",
+        "12",
+        "--runs",
+        "1",
+        "--report-trials",
+        "0",
+        "--out",
+        d,
+        "--json",
+    ]);
+    let summary: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let best = summary["best_gait_file"].as_str().unwrap();
+    let g: serde_json::Value = serde_json::from_str(&read(Path::new(best))).unwrap();
+    assert_eq!(g["model"], "xm");
+    for p in ["Oh", "E", "Hc", "H2s", "H2c", "Ps", "Pc", "Ss", "Sc"] {
+        assert!(g["parameters"][p].is_number(), "{p} in {g}");
+    }
+    let header = read(&dir.join("history.csv"));
+    assert!(
+        header
+            .lines()
+            .next()
+            .unwrap()
+            .ends_with("Hc,H2s,H2c,Ps,Pc,Ss,Sc"),
+        "{header}"
+    );
+    // A larger model's walk cannot start a smaller model.
+    fails(
+        &[
+            "optimize",
+            "--robot",
+            "robonova",
+            "--model",
+            "cm",
+            "--algo",
+            "cmaes",
+            "--init",
+            best,
+            "--evals",
+            "6",
+            "--out",
+            tmp("xm-into-cm").to_str().unwrap(),
+        ],
+        "a xm walk, but --model is cm",
+    );
 }
 
 #[test]

@@ -33,7 +33,8 @@ pub struct OptimizeArgs {
     /// A bundled robot (robonova, nao, t1, k1) or a robot description .toml.
     #[arg(long, default_value = "robonova")]
     pub robot: String,
-    /// Walking model: sm, am or cm.
+    /// Walking model: sm, am or cm (the paper's), or xm (CM plus seven extra Fourier terms; this
+    /// project's, not the paper's: see docs/models.md).
     #[arg(long, default_value = "am")]
     pub model: Model,
     /// Optimizer: pso (paper Table 2; Table 8 on table9 robots), ga (Table 3) or cmaes.
@@ -361,8 +362,9 @@ pub fn optimize(a: &OptimizeArgs, stop: &AtomicBool) -> Result<Outcome> {
         if let Some(init) = &a.init {
             let g = super::util::load_gait(init)?;
             anyhow::ensure!(
-                g.model == a.model,
-                "--init {init}: a {} walk, but --model is {}",
+                a.model.contains(g.model),
+                "--init {init}: a {} walk, but --model is {} (a walk of a smaller model can start a \
+                 larger one: sm ⊂ am ⊂ cm ⊂ xm)",
                 g.model.name(),
                 a.model.name()
             );

@@ -162,10 +162,11 @@ pub fn table6(walks: &[(String, GaitFile)]) -> String {
     header.extend(walks.iter().map(|(n, _)| n.as_str()));
     let rows = gait::model::ALL_PARAMS
         .iter()
+        .filter(|p| walks.iter().any(|(_, g)| g.model.has(**p)))
         .map(|p| {
             let mut r = vec![p.name().to_string()];
             for (_, g) in walks {
-                r.push(if g.model.params().contains(p) {
+                r.push(if g.model.has(*p) {
                     format!("{:.3}", g.params.get(*p))
                 } else {
                     "–".into()
