@@ -166,6 +166,14 @@ impl MonitorClient {
             ),
         )
     }
+
+    /// Places the ball at (x, y, z), m, at rest.
+    pub fn place_ball(&mut self, [x, y, z]: [f64; 3]) -> Result<(), RcssError> {
+        write_frame(
+            &mut self.stream,
+            &format!("(ball (pos {x:.4} {y:.4} {z:.4}))"),
+        )
+    }
 }
 
 impl Drop for MonitorClient {

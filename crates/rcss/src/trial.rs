@@ -26,6 +26,11 @@ pub struct TrialSetup {
     pub unum: u32,
     /// Start position (x, y) of the torso, m (the left team's half; walks go +x).
     pub start: [f64; 2],
+    /// Where the ball is parked before every trial (x, y, z), m: off the walking lane. rcsssmj 0.2.1
+    /// names none of the robots' geoms, and a robot touching the ball raises inside the server
+    /// (`decode_agent_prefix(None)`) and shuts it down; a walk of 11–13 m from x = −12 reaches the
+    /// ball's kick-off spot at the centre.
+    pub ball: [f64; 3],
     /// Read/write timeout: a server silent this long is an error.
     pub timeout: Duration,
 }
@@ -36,6 +41,7 @@ impl Default for TrialSetup {
             team: "tfswalk".into(),
             unum: 7,
             start: [-12.0, 0.0],
+            ball: [-12.0, -25.0, 0.2],
             timeout: Duration::from_secs(10),
         }
     }
@@ -169,7 +175,9 @@ impl<'r> Session<'r> {
         let rest_gait = robot.rest_gait();
         let mut targets = vec![0.0; nu];
         robot.model_targets(&rest_gait, &mut targets);
-        // Re-place through the monitor, holding the rest pose until the robot is there.
+        // Park the ball off the lane, then re-place the robot through the monitor, holding the
+        // rest pose until it is there.
+        self.monitor.place_ball(self.setup.ball)?;
         self.monitor
             .place_agent("Left", self.setup.unum, place, yaw)?;
         let mut placed = false;
