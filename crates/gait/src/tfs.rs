@@ -292,8 +292,8 @@ impl Gait {
             out[offset] = side.hip_pitch;
             out[offset + 1] = side.knee;
             out[offset + 2] = -(side.hip_pitch + side.knee) + side.ankle_pitch;
-            // The sway is mirrored like E and, being a full-period term, so comes out with the same
-            // sign on both legs half a period apart: both legs lean the same way.
+            // The sway is mirrored like E; a full-period term, half a period later on the right it
+            // has changed sign, so after the mirror both legs have the same raw value (lean alike).
             let roll = mirror * side.hip_roll + mirror * side.sway;
             out[offset + 3] = roll;
             out[offset + 4] = -roll;
