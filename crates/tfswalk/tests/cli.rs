@@ -337,12 +337,17 @@ fn png_size(p: &Path) -> (u32, u32) {
 /// A tiny CMA-ES run of the Robonova-I's SM walk into `dir` (no report), plus `extra` flags; its
 /// JSON summary.
 fn tiny_cmaes(dir: &str, evals: &str, extra: &[&str]) -> String {
+    tiny_cmaes_of("sm", dir, evals, extra)
+}
+
+/// A small CMA-ES run of `model` on the Robonova-I, one run per evaluation, no report trials.
+fn tiny_cmaes_of(model: &str, dir: &str, evals: &str, extra: &[&str]) -> String {
     let mut args = vec![
         "optimize",
         "--robot",
         "robonova",
         "--model",
-        "sm",
+        model,
         "--algo",
         "cmaes",
         "--evals",
@@ -363,28 +368,12 @@ fn tiny_cmaes(dir: &str, evals: &str, extra: &[&str]) -> String {
 fn xm_starts_from_a_smaller_models_walk_and_writes_its_extra_terms() {
     let dir = tmp("xm");
     let d = dir.to_str().unwrap();
-    let out = ok(&[
-        "optimize",
-        "--robot",
-        "robonova",
-        "--model",
+    let out = tiny_cmaes_of(
         "xm",
-        "--algo",
-        "cmaes",
-        "--init",
-        "learned:robonova",
-        "--sigma0",
-        "0.02",
-        "--evals",
-        "12",
-        "--runs",
-        "1",
-        "--report-trials",
-        "0",
-        "--out",
         d,
-        "--json",
-    ]);
+        "12",
+        &["--init", "learned:robonova", "--sigma0", "0.02"],
+    );
     let summary: serde_json::Value = serde_json::from_str(&out).unwrap();
     let best = summary["best_gait_file"].as_str().unwrap();
     let g: serde_json::Value = serde_json::from_str(&read(Path::new(best))).unwrap();
