@@ -175,6 +175,21 @@ impl Server {
         running && self.monitor_reachable()
     }
 
+    /// Why the server stopped, from what it printed: the last Python exception line (e.g.
+    /// `AttributeError: ...` — it crashes with exit code 0 and a traceback on stderr), else its last
+    /// three lines.
+    pub fn crash_report(&self) -> String {
+        let l = self.log.lock().expect("log lock");
+        let is_exception = |line: &&String| {
+            let head = line.split(':').next().unwrap_or("");
+            !head.contains(' ') && (head.ends_with("Error") || head.ends_with("Exception"))
+        };
+        match l.iter().rev().find(is_exception) {
+            Some(line) => line.clone(),
+            None => l[l.len().saturating_sub(3)..].join(" | "),
+        }
+    }
+
     /// The last `n` lines the server printed.
     pub fn log_tail(&self, n: usize) -> String {
         let l = self.log.lock().expect("log lock");

@@ -1,6 +1,6 @@
 //! Against the real league server (rcssservermj from the project's venv): start it, connect, hold
 //! a stance, walk, stop it. And the client's behaviour with broken servers (fake ones here).
-use rcss::{AgentClient, RcssError, Server, Session, TrialSetup};
+use rcss::{AgentClient, MonitorClient, RcssError, Server, Session, TrialSetup};
 use sim::experiment::{ExperimentConfig, Trajectory};
 use sim::robot::Robot;
 use std::io::Write;
@@ -57,6 +57,38 @@ fn real_server_holds_a_stance_then_walks_forward_without_falling() {
     assert!(server.is_alive(), "our disconnect did not crash the server");
     server.stop();
     assert!(!server.is_alive());
+}
+
+/// rcsssmj 0.2.1 shuts down when a K1 touches the ball (none of the K1's geoms has a name; the
+/// T1's collision geoms do). With the ball put in the robot's lane before the trial, the trial
+/// parks it off the lane first, so the walk leaves the server up (without the parking, this walk
+/// crashes the server).
+#[test]
+fn a_trial_parks_a_ball_lying_in_its_lane() {
+    let robot = Robot::load("k1").expect("the K1 from the league package");
+    let mut server = Server::start(Duration::from_secs(60)).expect("server");
+    let setup = TrialSetup::default();
+    let lane = [setup.start[0] + 0.6, setup.start[1], 0.11];
+    // The server applies monitor commands monitor by monitor in connection order: this one first,
+    // then the session's parking.
+    let mut other = MonitorClient::connect(&server.monitor_addr(), Duration::from_secs(5)).unwrap();
+    let mut session = Session::open(&robot, &server.agent_addr(), &server.monitor_addr(), setup)
+        .expect("connect and init K1");
+    other.place_ball(lane).unwrap();
+    std::thread::sleep(Duration::from_millis(500));
+    let cfg = ExperimentConfig {
+        walk_s: 4.0,
+        ..ExperimentConfig::default()
+    };
+    let gait = gait::preset("learned:k1").unwrap().gait();
+    let mut rng = sim::noise::stream(1, 0, 0);
+    let r = session
+        .run_trial(&gait, &cfg, &mut rng, None)
+        .unwrap_or_else(|e| panic!("{e}; server: {}", server.crash_report()));
+    assert!(r.x > 1.0, "walked past where the ball was: {r:?}");
+    assert!(server.is_alive(), "{}", server.crash_report());
+    session.close();
+    server.stop();
 }
 
 #[test]

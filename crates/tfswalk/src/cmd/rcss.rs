@@ -241,9 +241,18 @@ pub fn trials(
     for i in 0..n {
         let mut rng = stream(seed, 0, i as u64);
         let mut log = Trajectory::default();
-        let r = session
-            .run_trial(&gait, cfg, &mut rng, Some(&mut log))
-            .with_context(|| format!("trial {i}"))?;
+        let r = match session.run_trial(&gait, cfg, &mut rng, Some(&mut log)) {
+            Ok(r) => r,
+            Err(e) => {
+                // Our own server that died says why on its stderr.
+                if let Some(s) = own.as_mut()
+                    && !s.is_alive()
+                {
+                    anyhow::bail!("trial {i}: {e}; the server shut down: {}", s.crash_report());
+                }
+                return Err(anyhow::Error::new(e).context(format!("trial {i}")));
+            }
+        };
         results.push((r, log));
     }
     session.close();
