@@ -60,7 +60,7 @@ pub enum GaitFileError {
 /// amplitudes to 60% and tuned the period by hand).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Transfer {
-    /// Multiplies every amplitude (A, B, C, D+, D−, E). 1 = unchanged.
+    /// Multiplies every amplitude (A, B, C, D+, D−, E and XM's terms). 1 = unchanged.
     pub amplitude_scale: f64,
     /// Replaces the period T when set (s).
     pub period: Option<f64>,

@@ -26,10 +26,9 @@ pub struct TrialSetup {
     pub unum: u32,
     /// Start position (x, y) of the torso, m (the left team's half; walks go +x).
     pub start: [f64; 2],
-    /// Where the ball is parked before every trial (x, y, z), m: off the walking lane. rcsssmj 0.2.1
-    /// names none of the robots' geoms, and a robot touching the ball raises inside the server
-    /// (`decode_agent_prefix(None)`) and shuts it down; a walk of 11–13 m from x = −12 reaches the
-    /// ball's kick-off spot at the centre.
+    /// Where the ball is parked before every trial (x, y, z), m: off the walking lane. In rcsssmj
+    /// 0.2.1 a K1 touching the ball (none of its geoms has a name) raises inside the server
+    /// (`decode_agent_prefix(None)`) and shuts it down; a walk of 12 m from x = −12 reaches it.
     pub ball: [f64; 3],
     /// Read/write timeout: a server silent this long is an error.
     pub timeout: Duration,

@@ -35,7 +35,7 @@ pub struct ExportArgs {
     /// Samples (frames) per second.
     #[arg(long, default_value_t = 50.0)]
     pub rate: f64,
-    /// Multiply every amplitude (A, B, C, D+, D−, E); the paper used 0.6 on the real robot.
+    /// Multiply every amplitude (A, B, C, D+, D−, E and XM's terms); the paper used 0.6 on the real robot.
     #[arg(long)]
     pub scale: Option<f64>,
     /// Override the period T (s).
