@@ -149,9 +149,11 @@ impl Model {
         }
     }
 
-    /// Whether this model uses parameter `p`.
+    /// Whether this model uses parameter `p`. Every model's parameters are a prefix of
+    /// [`ALL_PARAMS`] (see [`Model::params`]), so this is an index compare — it runs in the gait's
+    /// joint-target function at every control step.
     pub fn has(self, p: Param) -> bool {
-        self.params().contains(&p)
+        (p as usize) < self.dim()
     }
 
     /// Whether every parameter of `other` is one of this model's (SM ⊂ AM ⊂ CM ⊂ XM). A walk of
@@ -255,6 +257,12 @@ mod tests {
         assert_eq!(Model::Xm.dim(), 17);
         assert!(Model::Xm.contains(Model::Cm) && Model::Cm.contains(Model::Sm));
         assert!(!Model::Am.contains(Model::Cm));
+        for m in [Model::Sm, Model::Am, Model::Cm, Model::Xm] {
+            assert_eq!(m.params(), &ALL_PARAMS[..m.dim()], "{m} is a prefix");
+            for p in ALL_PARAMS {
+                assert_eq!(m.has(p), m.params().contains(&p), "{m} {p}");
+            }
+        }
         let names: Vec<_> = Model::Cm.params().iter().map(|p| p.name()).collect();
         assert_eq!(
             names,
