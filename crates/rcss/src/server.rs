@@ -179,15 +179,19 @@ impl Server {
     /// `AttributeError: ...` — it crashes with exit code 0 and a traceback on stderr), else its last
     /// three lines.
     pub fn crash_report(&self) -> String {
-        let l = self.log.lock().expect("log lock");
         let is_exception = |line: &&String| {
             let head = line.split(':').next().unwrap_or("");
             !head.contains(' ') && (head.ends_with("Error") || head.ends_with("Exception"))
         };
-        match l.iter().rev().find(is_exception) {
-            Some(line) => line.clone(),
-            None => l[l.len().saturating_sub(3)..].join(" | "),
-        }
+        let exception = self
+            .log
+            .lock()
+            .expect("log lock")
+            .iter()
+            .rev()
+            .find(is_exception)
+            .cloned();
+        exception.unwrap_or_else(|| self.log_tail(3))
     }
 
     /// The last `n` lines the server printed.
