@@ -294,7 +294,7 @@ impl Gait {
             out[offset + 2] = -(side.hip_pitch + side.knee) + side.ankle_pitch;
             // The sway is mirrored like E; a full-period term, half a period later on the right it
             // has changed sign, so after the mirror both legs have the same raw value (lean alike).
-            let roll = mirror * side.hip_roll + mirror * side.sway;
+            let roll = mirror * (side.hip_roll + side.sway);
             out[offset + 3] = roll;
             out[offset + 4] = -roll;
             out[offset + 5] = side.shoulder;
