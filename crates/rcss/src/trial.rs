@@ -264,6 +264,13 @@ impl<'r> Session<'r> {
         })
     }
 
+    /// Where the next trials put the ball before they start (x, y, z), m; [`TrialSetup::ball`] is
+    /// the default, off the lane. The placement goes through this session's own monitor, ahead of
+    /// the robot's, so it takes effect in the trial's first cycle.
+    pub fn set_ball(&mut self, at: [f64; 3]) {
+        self.setup.ball = at;
+    }
+
     /// Disconnects without crashing the server (right after a perception, unanswered).
     pub fn close(self) {
         self.agent.close();

@@ -1,6 +1,6 @@
 //! Against the real league server (rcssservermj from the project's venv): start it, connect, hold
 //! a stance, walk, stop it. And the client's behaviour with broken servers (fake ones here).
-use rcss::{AgentClient, MonitorClient, RcssError, Server, Session, TrialSetup};
+use rcss::{AgentClient, RcssError, Server, Session, TrialSetup};
 use sim::experiment::{ExperimentConfig, Trajectory};
 use sim::robot::Robot;
 use std::io::Write;
@@ -60,30 +60,39 @@ fn real_server_holds_a_stance_then_walks_forward_without_falling() {
 }
 
 /// rcsssmj 0.2.1 shuts down when a K1 touches the ball (none of the K1's geoms has a name; the
-/// T1's collision geoms do). With the ball put in the robot's lane before the trial, the trial
-/// parks it off the lane first, so the walk leaves the server up (without the parking, this walk
-/// crashes the server).
+/// T1's collision geoms do). A first, standing trial puts the ball in the robot's lane; the walking
+/// trial after it parks the ball off the lane first, so the walk leaves the server up (with the
+/// ball left in the lane, this walk crashes the server). Both placements go through the session's
+/// one monitor and take effect in different cycles, so nothing here depends on the order in which
+/// the server serves several monitors.
 #[test]
 fn a_trial_parks_a_ball_lying_in_its_lane() {
     let robot = Robot::load("k1").expect("the K1 from the league package");
     let mut server = Server::start(Duration::from_secs(60)).expect("server");
     let setup = TrialSetup::default();
     let lane = [setup.start[0] + 0.6, setup.start[1], 0.11];
-    // The server applies monitor commands monitor by monitor in connection order: this one first,
-    // then the session's parking.
-    let mut other = MonitorClient::connect(&server.monitor_addr(), Duration::from_secs(5)).unwrap();
+    let parked = setup.ball;
     let mut session = Session::open(&robot, &server.agent_addr(), &server.monitor_addr(), setup)
         .expect("connect and init K1");
-    other.place_ball(lane).unwrap();
-    std::thread::sleep(Duration::from_millis(500));
-    let cfg = ExperimentConfig {
+    let gait = gait::preset("learned:k1").unwrap().gait();
+    let mut rng = sim::noise::stream(1, 0, 0);
+    let stand = ExperimentConfig {
+        settle_s: 0.5,
+        walk_s: 0.0,
+        ..ExperimentConfig::default()
+    };
+    session.set_ball(lane);
+    let r = session
+        .run_trial(&gait, &stand, &mut rng, None)
+        .unwrap_or_else(|e| panic!("{e}; server: {}", server.crash_report()));
+    assert!(!r.fell && !r.unstable, "stood with the ball ahead: {r:?}");
+    session.set_ball(parked);
+    let walk = ExperimentConfig {
         walk_s: 4.0,
         ..ExperimentConfig::default()
     };
-    let gait = gait::preset("learned:k1").unwrap().gait();
-    let mut rng = sim::noise::stream(1, 0, 0);
     let r = session
-        .run_trial(&gait, &cfg, &mut rng, None)
+        .run_trial(&gait, &walk, &mut rng, None)
         .unwrap_or_else(|e| panic!("{e}; server: {}", server.crash_report()));
     assert!(r.x > 1.0, "walked past where the ball was: {r:?}");
     assert!(server.is_alive(), "{}", server.crash_report());
