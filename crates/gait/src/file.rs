@@ -18,6 +18,7 @@
 
 use crate::model::{Model, Param, Params};
 use crate::space::SearchSpace;
+use crate::steer::HeadingHold;
 use crate::tfs::{Gait, KneeVariant};
 use serde_json::{Map, Value, json};
 use std::path::Path;
@@ -104,19 +105,22 @@ pub struct GaitFile {
     pub space: Option<String>,
     /// Transfer adjustments.
     pub transfer: Transfer,
+    /// Closed-loop heading hold (`"heading_hold": {"gain": K}`); absent: open-loop, as the paper.
+    pub heading: Option<HeadingHold>,
     /// Free text.
     pub description: Option<String>,
     /// Where the walk came from (command, seed, commit …), free-form JSON.
     pub provenance: Option<Value>,
 }
 
-const TOP_FIELDS: [&str; 8] = [
+const TOP_FIELDS: [&str; 9] = [
     "model",
     "parameters",
     "units",
     "knee",
     "space",
     "transfer",
+    "heading_hold",
     "description",
     "provenance",
 ];
@@ -153,6 +157,7 @@ impl GaitFile {
             knee: KneeVariant::Paper,
             space: None,
             transfer: Transfer::default(),
+            heading: None,
             description: None,
             provenance: None,
         }
@@ -162,6 +167,7 @@ impl GaitFile {
     pub fn gait(&self) -> Gait {
         let mut g = Gait::new(self.model, self.transfer.apply(&self.params));
         g.knee = self.knee;
+        g.heading = self.heading;
         g
     }
 
@@ -260,6 +266,18 @@ impl GaitFile {
                 transfer.period = Some(number(t, "period", "transfer.period")?);
             }
         }
+        let heading = match top.get("heading_hold") {
+            None => None,
+            Some(h) => {
+                let h = object(h, "heading_hold")?;
+                if let Some(k) = h.keys().find(|k| k.as_str() != "gain") {
+                    return Err(GaitFileError::Unknown(format!("heading_hold.{k}")));
+                }
+                Some(HeadingHold {
+                    gain: number(h, "gain", "heading_hold.gain")?,
+                })
+            }
+        };
         let description = top
             .get("description")
             .map(|d| string(d, "description").map(str::to_string))
@@ -270,6 +288,7 @@ impl GaitFile {
             knee,
             space,
             transfer,
+            heading,
             description,
             provenance: top.get("provenance").cloned(),
         };
@@ -311,6 +330,14 @@ impl GaitFile {
             && !(t.is_finite() && t > 0.0)
         {
             return bad("transfer.period", format!("must be positive, got {t}"));
+        }
+        if let Some(h) = self.heading
+            && !h.gain.is_finite()
+        {
+            return bad(
+                "heading_hold.gain",
+                format!("must be a finite number, got {}", h.gain),
+            );
         }
         if let Some(space) = self.search_space() {
             space
@@ -355,6 +382,9 @@ impl GaitFile {
                 t.insert("period".into(), json!(p));
             }
             top.insert("transfer".into(), Value::Object(t));
+        }
+        if let Some(h) = self.heading {
+            top.insert("heading_hold".into(), json!({ "gain": h.gain }));
         }
         if let Some(d) = &self.description {
             top.insert("description".into(), json!(d));
@@ -408,10 +438,12 @@ mod tests {
             period: Some(0.25),
         };
         g.knee = KneeVariant::Smooth;
+        g.heading = Some(HeadingHold { gain: 1.5 });
         g.description = Some("test".into());
         g.provenance = Some(json!({"seed": 3}));
         let back = GaitFile::from_json(&g.to_json().to_string()).unwrap();
         assert_eq!(back, g);
+        assert_eq!(back.gait().heading, Some(HeadingHold { gain: 1.5 }));
         let dir = std::env::temp_dir().join(format!("gaitfile-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join("g.json");
@@ -490,6 +522,16 @@ mod tests {
         v["parameters"]["T"] = json!(5.0);
         let e = err(v);
         assert!(e.contains("T = 5") && e.contains("table1"), "{e}");
+
+        let mut v = base();
+        v["heading_hold"] = json!({"gain": "high"});
+        assert!(err(v).contains("'heading_hold.gain' is not a number"));
+
+        let mut v = base();
+
+        let mut v = base();
+        v["heading_hold"] = json!({"gain": 1.0, "filter": 2});
+        assert!(err(v).contains("unknown field 'heading_hold.filter'"));
 
         let mut v = base();
         v["knee"] = json!("wobbly");

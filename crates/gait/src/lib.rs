@@ -7,6 +7,7 @@
 //!   joint targets.
 //! * [`file`] — gait files (JSON) with optional transfer adjustments.
 //! * [`preset`] — the paper's published best parameter sets (Tables 6 and 10).
+//! * [`steer`] — heading hold: optional closed-loop steering (this project's, not the paper's).
 //!
 //! # Sign conventions (the one place they are defined)
 //! Every angle this crate produces is in radians and is a rotation about an axis of the *torso* frame
@@ -32,10 +33,12 @@ pub mod file;
 pub mod model;
 pub mod preset;
 pub mod space;
+pub mod steer;
 pub mod tfs;
 
 pub use file::{GaitFile, GaitFileError, Transfer};
 pub use model::{Model, Param, Params};
 pub use preset::{LEARNED, PRESETS, preset, preset_names};
 pub use space::{Bound, ParamError, SearchSpace};
+pub use steer::{HeadingFilter, HeadingHold};
 pub use tfs::{GAIT_JOINTS, Gait, GaitJoint, JointTargets, KneeVariant, NUM_GAIT_JOINTS, StartUp};

@@ -166,6 +166,10 @@ pub struct Gait {
     pub knee: KneeVariant,
     /// Settling and amplitude ramp.
     pub startup: StartUp,
+    /// Closed-loop heading hold (this project's, beside the paper's open-loop walk; see
+    /// [`crate::steer`]); `None` plays the pattern open-loop, as the paper does.
+    #[serde(default)]
+    pub heading: Option<crate::steer::HeadingHold>,
 }
 
 /// The left leg's and arm's angles at one phase (before mirroring).
@@ -189,6 +193,7 @@ impl Gait {
             params,
             knee: KneeVariant::Paper,
             startup: StartUp::default(),
+            heading: None,
         }
     }
 

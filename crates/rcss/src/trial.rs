@@ -207,6 +207,7 @@ impl<'r> Session<'r> {
         let (mut x0, mut y0) = (start[0], start[1]);
         let mut result = RunResult::empty();
         let fall = robot.spec.fall;
+        let mut heading = gait::HeadingFilter::of(&gait);
         for tick in 0..settle_ticks + walk_ticks {
             let t = tick as f64 * CYCLE;
             let walking = tick >= settle_ticks;
@@ -219,14 +220,14 @@ impl<'r> Session<'r> {
                     break;
                 }
             }
-            noisy_targets(
-                robot,
-                &gait.command(&rest_gait, t),
-                None,
-                noise.actuator_sd,
-                rng,
-                &mut targets,
-            );
+            let mut cmd = gait.command(&rest_gait, t);
+            if walking && let Some(h) = heading.as_mut() {
+                let q = self.last.torso_quat.ok_or_else(|| {
+                    RcssError::Frame("perception without torso_quat (heading hold needs it)".into())
+                })?;
+                h.apply(&gait, gait::steer::yaw_of(q), CYCLE, &mut cmd);
+            }
+            noisy_targets(robot, &cmd, None, noise.actuator_sd, rng, &mut targets);
             self.cycle(&targets)?;
             let (p, up) = self.torso()?;
             if let Some(log) = log.as_deref_mut() {

@@ -418,6 +418,7 @@ pub fn run_once<M: mujoco_rs::wrappers::mj_model::traits::ModelType>(
     let mut result = RunResult::empty();
     let bad_qacc = MjtWarning::mjWARN_BADQACC as usize;
     let warnings_before = data.warning()[bad_qacc].number;
+    let mut heading = gait::HeadingFilter::of(&gait);
     for tick in 0..settle_ticks + walk_ticks {
         let t = tick as f64 * period;
         let walking = tick >= settle_ticks;
@@ -429,9 +430,18 @@ pub fn run_once<M: mujoco_rs::wrappers::mj_model::traits::ModelType>(
                 break;
             }
         }
+        let mut cmd = gait.command(&rest_gait, t);
+        if walking && let Some(h) = heading.as_mut() {
+            h.apply(
+                &gait,
+                gait::steer::yaw_of(data.xquat()[torso]),
+                period,
+                &mut cmd,
+            );
+        }
         noisy_targets(
             robot,
-            &gait.command(&rest_gait, t),
+            &cmd,
             dr.map(|d| d.offsets.as_slice()),
             noise.actuator_sd,
             rng,

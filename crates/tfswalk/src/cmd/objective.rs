@@ -16,6 +16,8 @@ pub struct Objective {
     pub model: Model,
     /// The knee equation.
     pub knee: gait::KneeVariant,
+    /// Heading hold of the walks evaluated (`None`: open-loop, the paper's).
+    pub heading: Option<gait::HeadingHold>,
 }
 
 /// The transfer leg's seed is the run's seed mixed with this constant, so its noise differs.
@@ -36,7 +38,12 @@ impl Objective {
         if let Some((protocol, scale)) = transfer {
             legs.push((Evaluator::new(robot.clone(), protocol, threads), scale));
         }
-        Objective { legs, model, knee }
+        Objective {
+            legs,
+            model,
+            knee,
+            heading: None,
+        }
     }
 
     /// The transfer leg's protocol: `own` (a `--transfer-protocol` file's) if given, else the
@@ -53,6 +60,7 @@ impl Objective {
     pub fn gait(&self, x: &[f64], scale: f64) -> gait::Gait {
         gait::Gait {
             knee: self.knee,
+            heading: self.heading,
             ..gait::Gait::new(
                 self.model,
                 Params::from_vector(self.model, x).scale_amplitudes(scale),

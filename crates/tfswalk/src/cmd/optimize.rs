@@ -69,6 +69,13 @@ pub struct OptimizeArgs {
     /// and ends at Ok; see the gait crate).
     #[arg(long, default_value = "paper")]
     pub knee: gait::KneeVariant,
+    /// Heading hold (closed loop, this project's; the paper's walk is open-loop): steer the walks
+    /// back to the heading they started with, changing the two legs' hip pitch swing by ∓gain ×
+    /// the heading error (rad, filtered over one period; at most ±50 %; positive: a turn to the
+    /// left lengthens the right leg's swing, which turns the Nao back). The walks written carry it
+    /// as "heading_hold". Unset: open-loop, as the paper.
+    #[arg(long, value_name = "GAIN")]
+    pub heading_gain: Option<f64>,
     #[command(flatten)]
     pub protocol: super::protocol::ProtocolArgs,
     /// Evaluation trials of the best walk for the report written at the end (plots, report.md;
@@ -133,6 +140,9 @@ fn config_json(
     if let Some(t) = transfer {
         config["transfer_experiment"] = json!(t);
     }
+    if let Some(k) = a.heading_gain {
+        config["heading_gain"] = json!(k);
+    }
     config
 }
 
@@ -157,6 +167,7 @@ struct Outputs {
     dir: PathBuf,
     model: Model,
     knee: gait::KneeVariant,
+    heading: Option<gait::HeadingHold>,
     provenance: serde_json::Value,
     space: String,
 }
@@ -177,6 +188,7 @@ impl Outputs {
         let mut g = GaitFile::new(self.model, Params::from_vector(self.model, best));
         g.space = gait::SearchSpace::named(&self.space).map(|s| s.name);
         g.knee = self.knee;
+        g.heading = self.heading;
         g.provenance = Some(self.provenance.clone());
         g
     }
@@ -282,6 +294,10 @@ pub fn optimize(a: &OptimizeArgs, stop: &AtomicBool) -> Result<Outcome> {
         "--transfer-protocol is the transfer leg's protocol: it needs --transfer-scale"
     );
     anyhow::ensure!(
+        a.heading_gain.is_none_or(f64::is_finite),
+        "--heading-gain must be a number (stride change per radian of heading error)"
+    );
+    anyhow::ensure!(
         a.select == 0 || a.select_trials > 0,
         "--select-trials must be at least 1"
     );
@@ -384,12 +400,17 @@ pub fn optimize(a: &OptimizeArgs, stop: &AtomicBool) -> Result<Outcome> {
         &dir.join("config.json"),
         &serde_json::to_string_pretty(&config)?,
     )?;
-    let objective = Objective::new(&robot, &exp, a.threads, transfer, a.model, a.knee);
+    let heading = a.heading_gain.map(|gain| gait::HeadingHold { gain });
+    let objective = Objective {
+        heading,
+        ..Objective::new(&robot, &exp, a.threads, transfer, a.model, a.knee)
+    };
     let provenance = json!({
         "command": format!(
             "tfswalk optimize --robot {} --model {} --algo {} --evals {} --runs {} --seed {}{}{}",
             a.robot, a.model.name(), a.algo.name(), a.evals, a.runs, a.seed,
             if a.knee == gait::KneeVariant::Paper { String::new() } else { format!(" --knee {}", a.knee.name()) }
+                + &a.heading_gain.map(|k| format!(" --heading-gain {k}")).unwrap_or_default()
                 + &a.protocol.flags()
                 + &a.transfer_scale.map(|t| format!(" --transfer-scale {t}")).unwrap_or_default()
                 + &a.transfer_protocol.as_ref().map(|p| format!(" --transfer-protocol {}", p.display())).unwrap_or_default(),
@@ -402,6 +423,7 @@ pub fn optimize(a: &OptimizeArgs, stop: &AtomicBool) -> Result<Outcome> {
         dir: dir.clone(),
         model: a.model,
         knee: a.knee,
+        heading,
         provenance,
         space: robot.space.name.clone(),
     };

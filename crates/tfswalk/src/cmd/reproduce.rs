@@ -162,6 +162,7 @@ fn run_study(
             json: true,
             init: None,
             knee: gait::KneeVariant::Paper,
+            heading_gain: None,
             report_trials: trials,
             protocol: Default::default(),
             sigma0: 0.3,
