@@ -156,6 +156,12 @@ pub fn run(a: ExportArgs) -> Result<()> {
     let mut file = load_gait(&a.gait)?;
     super::util::apply_transfer(&mut file, a.scale, a.period)?;
     let gait = file.gait();
+    if gait.heading.is_some() {
+        eprintln!(
+            "warning: the walk's heading hold needs the torso's yaw while walking; the exported \
+             joint tables play its pattern open-loop"
+        );
+    }
     let rest = [0.0; NUM_GAIT_JOINTS];
     let settle = gait.startup.settle_s;
     let frames = |until: f64| -> Vec<(f64, JointTargets)> {
