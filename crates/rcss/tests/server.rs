@@ -100,6 +100,34 @@ fn a_trial_parks_a_ball_lying_in_its_lane() {
     server.stop();
 }
 
+/// A walk with heading hold steers from the server's torso orientation (`quat` perception):
+/// the trial runs, the walk goes forward and stays up.
+#[test]
+fn a_heading_hold_walk_steers_from_the_servers_orientation() {
+    let robot = t1();
+    let mut server = Server::start(Duration::from_secs(60)).expect("server");
+    let mut session = Session::open(
+        &robot,
+        &server.agent_addr(),
+        &server.monitor_addr(),
+        TrialSetup::default(),
+    )
+    .expect("connect and init T1");
+    let mut gait = gait::preset("learned:t1").unwrap().gait();
+    gait.heading = Some(gait::HeadingHold { gain: 1.0 });
+    let cfg = ExperimentConfig {
+        walk_s: 4.0,
+        ..ExperimentConfig::default()
+    };
+    let mut rng = sim::noise::stream(1, 0, 0);
+    let r = session
+        .run_trial(&gait, &cfg, &mut rng, None)
+        .unwrap_or_else(|e| panic!("{e}; server: {}", server.crash_report()));
+    assert!(!r.fell && r.x > 1.0, "walked with heading hold: {r:?}");
+    session.close();
+    server.stop();
+}
+
 #[test]
 fn unreachable_server_is_a_clear_error() {
     let port = TcpListener::bind("127.0.0.1:0")

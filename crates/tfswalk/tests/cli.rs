@@ -428,29 +428,49 @@ fn heading_hold_from_optimize_to_evaluate_and_export() {
             .unwrap()
             .contains("--heading-gain 1.5")
     );
-    let config: serde_json::Value =
-        serde_json::from_str(&read(&dir.join("config.json"))).unwrap();
+    let config: serde_json::Value = serde_json::from_str(&read(&dir.join("config.json"))).unwrap();
     assert_eq!(config["heading_gain"], 1.5);
 
     // The open-loop XM walk of session 6 (learned:nao until heading hold).
-    let open_walk = concat!(env!("CARGO_MANIFEST_DIR"), "/../../robots/nao/xm-round3.json");
+    let open_walk = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../robots/nao/xm-round3.json"
+    );
     let mut nao: serde_json::Value = serde_json::from_str(&read(Path::new(open_walk))).unwrap();
     nao["heading_hold"] = serde_json::json!({"gain": 1.0});
     let held = dir.join("nao-held.json");
     std::fs::write(&held, nao.to_string()).unwrap();
     let y = |gait: &str| -> f64 {
-        let args = ["evaluate", "--robot", "nao", "--gait", gait, "--trials", "10", "--json"];
+        let args = [
+            "evaluate", "--robot", "nao", "--gait", gait, "--trials", "10", "--json",
+        ];
         let v: serde_json::Value = serde_json::from_str(&ok(&args)).unwrap();
         v["y_abs_mean"].as_f64().unwrap()
     };
     let (open, closed) = (y(open_walk), y(held.to_str().unwrap()));
-    assert!(closed < 0.5 * open, "|y| open-loop {open} m, held {closed} m");
+    assert!(
+        closed < 0.5 * open,
+        "|y| open-loop {open} m, held {closed} m"
+    );
 
-    let o = tfswalk(&["export", held.to_str().unwrap(), "--format", "csv", "--seconds", "1"]);
+    let o = tfswalk(&[
+        "export",
+        held.to_str().unwrap(),
+        "--format",
+        "csv",
+        "--seconds",
+        "1",
+    ]);
     assert!(o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("open-loop"));
     fails(
-        &["optimize", "--heading-gain", "nan", "--out", tmp("heading-nan").to_str().unwrap()],
+        &[
+            "optimize",
+            "--heading-gain",
+            "nan",
+            "--out",
+            tmp("heading-nan").to_str().unwrap(),
+        ],
         "--heading-gain must be a number",
     );
 }
