@@ -528,8 +528,6 @@ mod tests {
         assert!(err(v).contains("'heading_hold.gain' is not a number"));
 
         let mut v = base();
-
-        let mut v = base();
         v["heading_hold"] = json!({"gain": 1.0, "filter": 2});
         assert!(err(v).contains("unknown field 'heading_hold.filter'"));
 

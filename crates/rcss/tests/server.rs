@@ -15,6 +15,17 @@ fn t1() -> Robot {
     })
 }
 
+/// A T1 session on `server` with the default trial setup.
+fn open_t1<'r>(robot: &'r Robot, server: &Server) -> Session<'r> {
+    Session::open(
+        robot,
+        &server.agent_addr(),
+        &server.monitor_addr(),
+        TrialSetup::default(),
+    )
+    .expect("connect and init T1")
+}
+
 #[test]
 fn real_server_holds_a_stance_then_walks_forward_without_falling() {
     let robot = t1();
@@ -22,13 +33,7 @@ fn real_server_holds_a_stance_then_walks_forward_without_falling() {
         panic!("LEAGUE SERVER COULD NOT START — run scripts/setup-rcss.sh: {e}")
     });
     assert!(server.is_alive());
-    let mut session = Session::open(
-        &robot,
-        &server.agent_addr(),
-        &server.monitor_addr(),
-        TrialSetup::default(),
-    )
-    .expect("connect and init T1");
+    let mut session = open_t1(&robot, &server);
     // 2 s holding the initial posture (settling), then 4 s of walking.
     let cfg = ExperimentConfig {
         settle_s: 2.0,
@@ -106,13 +111,7 @@ fn a_trial_parks_a_ball_lying_in_its_lane() {
 fn a_heading_hold_walk_steers_from_the_servers_orientation() {
     let robot = t1();
     let mut server = Server::start(Duration::from_secs(60)).expect("server");
-    let mut session = Session::open(
-        &robot,
-        &server.agent_addr(),
-        &server.monitor_addr(),
-        TrialSetup::default(),
-    )
-    .expect("connect and init T1");
+    let mut session = open_t1(&robot, &server);
     let mut gait = gait::preset("learned:t1").unwrap().gait();
     gait.heading = Some(gait::HeadingHold { gain: 1.0 });
     let cfg = ExperimentConfig {

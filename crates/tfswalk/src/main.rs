@@ -48,7 +48,27 @@ enum Command {
     Rcss(cmd::rcss::RcssCmd),
 }
 
+/// A reader that closes the pipe early (`tfswalk gait show X | head`) makes `println!` panic with
+/// "Broken pipe"; exit quietly instead, with the shell's status for a SIGPIPE death (128 + 13), as
+/// the Unix tools do. Every other panic keeps the default report.
+fn quiet_on_closed_stdout() {
+    let default = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let payload = info.payload();
+        let msg = payload
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| payload.downcast_ref::<&str>().copied())
+            .unwrap_or("");
+        if msg.contains("failed printing to stdout") && msg.contains("Broken pipe") {
+            std::process::exit(141);
+        }
+        default(info)
+    }));
+}
+
 fn main() -> ExitCode {
+    quiet_on_closed_stdout();
     tracing_subscriber::fmt()
         .with_env_filter(
             tracing_subscriber::EnvFilter::try_from_default_env()

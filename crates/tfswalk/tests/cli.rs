@@ -79,6 +79,36 @@ right_hip_pitch,right_knee,right_ankle_pitch,right_hip_roll,right_ankle_roll,rig
     );
 }
 
+/// A reader that stops early (`| head`) ends the program quietly, never with a panic.
+#[test]
+fn a_closed_stdout_is_not_a_panic() {
+    use std::io::{BufRead, BufReader};
+    use std::process::Stdio;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_tfswalk"))
+        .args([
+            "gait",
+            "sample",
+            "learned:nao",
+            "--duration",
+            "60",
+            "--rate",
+            "2000",
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut first = String::new();
+    BufReader::new(child.stdout.take().unwrap())
+        .read_line(&mut first)
+        .unwrap();
+    assert!(first.starts_with("t,left_hip_pitch"), "{first}");
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+    assert_eq!(out.status.code(), Some(141));
+}
+
 #[test]
 fn optim_bench_reports_the_json_keys() {
     let out = ok(&[

@@ -69,6 +69,10 @@ fn show(arg: &str) -> Result<()> {
         file.model.dim()
     );
     println!("knee:   {:?}", file.knee);
+    match file.heading {
+        Some(h) => println!("steer:  heading hold, gain {} (closed loop)", h.gain),
+        None => println!("steer:  none (open loop, as the paper)"),
+    }
     if let Some(d) = &file.description {
         println!("about:  {d}");
     }
