@@ -89,12 +89,6 @@ impl Perception {
         }
         Ok(p)
     }
-
-    /// The z component of the torso's up axis (1 upright, 0 lying), from the quaternion.
-    pub fn up_z(&self) -> Option<f64> {
-        self.torso_quat
-            .map(|[_, x, y, _]| 1.0 - 2.0 * (x * x + y * y))
-    }
 }
 
 #[cfg(test)]
@@ -114,7 +108,7 @@ mod tests {
         assert_eq!(p.torso_pos, Some([-2.017, 0.0, 0.655]));
         assert_eq!(p.gyro, Some([-0.0, -1.16, -0.0]));
         assert_eq!(p.joints["q_llj1"], (-12.5, 2.5));
-        assert!((p.up_z().unwrap() - 1.0).abs() < 1e-4);
+        assert_eq!(p.torso_quat, Some([0.999, 0.0, -0.002, -0.0]));
         let js = Perception::parse("(JS (names a b) (axs 1 2) (vxs 3 4))").unwrap();
         assert_eq!(js.joints["b"], (2.0, 4.0));
         assert!(Perception::parse("(GS (t 1)").is_err());

@@ -46,6 +46,12 @@ impl Default for TrialSetup {
     }
 }
 
+/// The z component of the torso's up axis (1 upright, 0 lying) of its orientation quaternion
+/// (w, x, y, z).
+fn up_z([_, x, y, _]: [f64; 4]) -> f64 {
+    1.0 - 2.0 * (x * x + y * y)
+}
+
 /// The server's model name of a league robot (`T1` for `model = "rcsssmj:T1"`).
 pub fn league_model(robot: &Robot) -> Result<&str, RcssError> {
     robot.spec.model.strip_prefix(LEAGUE_PREFIX).ok_or_else(|| {
@@ -142,9 +148,10 @@ impl<'r> Session<'r> {
         Ok(&self.last)
     }
 
-    fn torso(&self) -> Result<([f64; 3], f64), RcssError> {
-        match (self.last.torso_pos, self.last.up_z()) {
-            (Some(p), Some(up)) => Ok((p, up)),
+    /// The torso's position and orientation quaternion (w, x, y, z) from the last perception.
+    fn torso(&self) -> Result<([f64; 3], [f64; 4]), RcssError> {
+        match (self.last.torso_pos, self.last.torso_quat) {
+            (Some(p), Some(q)) => Ok((p, q)),
             _ => Err(RcssError::Frame(
                 "perception without torso_pos / torso_quat".into(),
             )),
@@ -222,21 +229,18 @@ impl<'r> Session<'r> {
             }
             let mut cmd = gait.command(&rest_gait, t);
             if walking && let Some(h) = heading.as_mut() {
-                let q = self.last.torso_quat.ok_or_else(|| {
-                    RcssError::Frame("perception without torso_quat (heading hold needs it)".into())
-                })?;
+                let (_, q) = self.torso()?;
                 h.apply(&gait, gait::steer::yaw_of(q), CYCLE, &mut cmd);
             }
             noisy_targets(robot, &cmd, None, noise.actuator_sd, rng, &mut targets);
             self.cycle(&targets)?;
-            let (p, up) = self.torso()?;
+            let (p, q) = self.torso()?;
             if let Some(log) = log.as_deref_mut() {
-                let q = self.last.torso_quat.unwrap_or([1.0, 0.0, 0.0, 0.0]);
                 log.t.push(t + CYCLE);
                 log.torso.push([p[0], p[1], p[2], q[0], q[1], q[2], q[3]]);
                 log.joints.push(self.gait_angles());
             }
-            let fallen = p[2] < fall.min_height || up < fall.min_up;
+            let fallen = fall.fallen(p[2], up_z(q));
             let walked = (tick + 1).saturating_sub(settle_ticks) as f64 * CYCLE;
             if result.after_tick(fallen, walking, walked) {
                 break;
@@ -275,5 +279,21 @@ impl<'r> Session<'r> {
     /// Disconnects without crashing the server (right after a perception, unanswered).
     pub fn close(self) {
         self.agent.close();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::up_z;
+
+    #[test]
+    fn up_z_of_upright_tilted_and_lying_torsos() {
+        assert_eq!(up_z([1.0, 0.0, 0.0, 0.0]), 1.0);
+        // 60° about x: the up axis' z component is cos 60°.
+        let h = 30f64.to_radians();
+        assert!((up_z([h.cos(), h.sin(), 0.0, 0.0]) - 0.5).abs() < 1e-12);
+        // 90° about y: lying.
+        let h = 45f64.to_radians();
+        assert!(up_z([h.cos(), 0.0, h.sin(), 0.0]).abs() < 1e-12);
     }
 }

@@ -504,7 +504,7 @@ pub fn run_once<M: mujoco_rs::wrappers::mj_model::traits::ModelType>(
             || data.qpos().iter().any(|v| !v.is_finite());
         let p = data.xpos()[torso];
         let up = data.xmat()[torso][8];
-        let fallen = diverged || p[2] < robot.spec.fall.min_height || up < robot.spec.fall.min_up;
+        let fallen = diverged || robot.spec.fall.fallen(p[2], up);
         if let Some(log) = log.as_deref_mut() {
             let quat = data.xquat()[torso];
             log.t.push(t + period);

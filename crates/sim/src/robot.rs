@@ -119,6 +119,13 @@ pub struct FallRule {
     pub min_up: f64,
 }
 
+impl FallRule {
+    /// Whether a torso at `height` (m) whose up axis has z component `up` has fallen.
+    pub fn fallen(&self, height: f64, up: f64) -> bool {
+        height < self.min_height || up < self.min_up
+    }
+}
+
 /// A search space named (`table1`, `table9`) or given as bounds per parameter.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(untagged)]
