@@ -124,7 +124,7 @@ fn optim_bench_reports_the_json_keys() {
         "3000",
         "--json",
     ]);
-    let v: serde_json::Value = json(&out);
+    let v = json(&out);
     for k in ["function", "dim", "algo", "evals", "best", "evals_to_1e-8"] {
         assert!(v.get(k).is_some(), "missing {k}");
     }
@@ -150,7 +150,7 @@ fn evaluate_prints_the_table_11_keys() {
         "--out",
         dir.to_str().unwrap(),
     ]);
-    let v: serde_json::Value = json(&out);
+    let v = json(&out);
     for k in [
         "trials",
         "x_mean",
@@ -212,7 +212,7 @@ fn tiny_optimize_writes_every_file_and_resume_matches_an_uninterrupted_run() {
     };
     let run = |a: &[String]| ok(&a.iter().map(String::as_str).collect::<Vec<_>>());
     let out = run(&args(&whole, "40"));
-    let v: serde_json::Value = json(&out);
+    let v = json(&out);
     for k in ["best_fitness", "evaluations", "best_gait_file", "seconds"] {
         assert!(v.get(k).is_some(), "missing {k}");
     }
@@ -238,7 +238,7 @@ fn tiny_optimize_writes_every_file_and_resume_matches_an_uninterrupted_run() {
     let mut resumed = args(&part, "40");
     resumed.push("--resume".into());
     let out2 = run(&resumed);
-    let v2: serde_json::Value = json(&out2);
+    let v2 = json(&out2);
     assert_eq!(v["best_fitness"], v2["best_fitness"]);
     assert_eq!(
         read(&whole.join("history.csv")),
@@ -360,7 +360,7 @@ fn robots_and_stand() {
     let out = ok(&["robots"]);
     assert!(out.contains("robonova") && out.contains("16"));
     let out = ok(&["stand", "--robot", "robonova", "--seconds", "3", "--json"]);
-    let v: serde_json::Value = json(&out);
+    let v = json(&out);
     assert_eq!(v["fell"], false);
 }
 
@@ -415,7 +415,7 @@ fn xm_starts_from_a_smaller_models_walk_and_writes_its_extra_terms() {
         &["--init", "learned:robonova", "--sigma0", "0.02"],
     );
     let best = summary["best_gait_file"].as_str().unwrap();
-    let g: serde_json::Value = read_json(Path::new(best));
+    let g = read_json(Path::new(best));
     assert_eq!(g["model"], "xm");
     for p in ["Oh", "E", "Hc", "H2s", "H2c", "Ps", "Pc", "Ss", "Sc"] {
         assert!(g["parameters"][p].is_number(), "{p} in {g}");
@@ -457,7 +457,7 @@ fn heading_hold_from_optimize_to_evaluate_and_export() {
     let dir = tmp("heading");
     let summary = tiny_cmaes_of("sm", &dir, "6", &["--heading-gain", "1.5"]);
     let best = summary["best_gait_file"].as_str().unwrap();
-    let g: serde_json::Value = read_json(Path::new(best));
+    let g = read_json(Path::new(best));
     assert_eq!(g["heading_hold"]["gain"], 1.5);
     assert!(
         g["provenance"]["command"]
@@ -465,7 +465,7 @@ fn heading_hold_from_optimize_to_evaluate_and_export() {
             .unwrap()
             .contains("--heading-gain 1.5")
     );
-    let config: serde_json::Value = read_json(&dir.join("config.json"));
+    let config = read_json(&dir.join("config.json"));
     assert_eq!(config["heading_gain"], 1.5);
 
     // The open-loop XM walk of session 6 (learned:nao until heading hold).
@@ -473,7 +473,7 @@ fn heading_hold_from_optimize_to_evaluate_and_export() {
         env!("CARGO_MANIFEST_DIR"),
         "/../../robots/nao/xm-round3.json"
     );
-    let mut nao: serde_json::Value = read_json(Path::new(open_walk));
+    let mut nao = read_json(Path::new(open_walk));
     nao["heading_hold"] = serde_json::json!({"gain": 1.0});
     let held = dir.join("nao-held.json");
     std::fs::write(&held, nao.to_string()).unwrap();
@@ -481,7 +481,7 @@ fn heading_hold_from_optimize_to_evaluate_and_export() {
         let args = [
             "evaluate", "--robot", "nao", "--gait", gait, "--trials", "10", "--json",
         ];
-        let v: serde_json::Value = json(&ok(&args));
+        let v = json(&ok(&args));
         v["y_abs_mean"].as_f64().unwrap()
     };
     let (open, closed) = (y(open_walk), y(held.to_str().unwrap()));
@@ -529,7 +529,7 @@ fn no_push_and_select_stage_re_evaluate_the_bests_and_the_cmaes_mean() {
             "--no-push",
         ],
     );
-    let config: serde_json::Value = read_json(&dir.join("config.json"));
+    let config = read_json(&dir.join("config.json"));
     assert_eq!(
         config["experiment"]["noise"]["push_rate"], 0.0,
         "--no-push is in the protocol"
@@ -551,7 +551,7 @@ fn no_push_and_select_stage_re_evaluate_the_bests_and_the_cmaes_mean() {
         .iter()
         .map(|r| r.split(',').nth(6).unwrap().parse().unwrap())
         .collect();
-    let g: serde_json::Value = read_json(Path::new(picked));
+    let g = read_json(Path::new(picked));
     let sel = &g["provenance"]["selection"];
     assert_eq!(
         sel["stats"]["falls"].as_u64().unwrap() as usize,
@@ -589,14 +589,14 @@ fn transfer_scale_adds_a_randomized_scaled_leg_to_every_evaluation() {
             "0.6",
         ],
     );
-    let config: serde_json::Value = read_json(&dir.join("config.json"));
+    let config = read_json(&dir.join("config.json"));
     assert_eq!(config["transfer_scale"], 0.6);
     // The selection stage runs every candidate in both legs: 3 + 3 trials.
     let csv = read(&dir.join("selection.csv"));
     for row in csv.lines().skip(1) {
         assert_eq!(row.split(',').nth(1), Some("6"), "{row}");
     }
-    let g: serde_json::Value = read_json(&dir.join("selected_gait.json"));
+    let g = read_json(&dir.join("selected_gait.json"));
     assert!(
         g["provenance"]["command"]
             .as_str()
@@ -635,14 +635,14 @@ fn transfer_scale_adds_a_randomized_scaled_leg_to_every_evaluation() {
         "10",
         &["--transfer-scale", "0.6", "--transfer-protocol", f],
     );
-    let config: serde_json::Value = read_json(&run.join("config.json"));
+    let config = read_json(&run.join("config.json"));
     let leg = &config["transfer_experiment"];
     assert_eq!(leg["walk_s"], 2.0);
     assert_eq!(leg["runs"], 1);
     assert_eq!(leg["randomization"]["servo_speed"][0], 1.0);
     assert_eq!(config["experiment"]["walk_s"], 20.0);
     assert!(config["experiment"]["randomization"].is_null());
-    let g: serde_json::Value = read_json(&run.join("best_gait.json"));
+    let g = read_json(&run.join("best_gait.json"));
     assert!(
         g["provenance"]["command"]
             .as_str()
@@ -736,7 +736,7 @@ fn a_protocol_file_sets_the_experiment_and_a_bad_one_names_its_field() {
         f,
         "--json",
     ]);
-    let v: serde_json::Value = json(&out);
+    let v = json(&out);
     let t = v["time_mean"].as_f64().unwrap();
     assert!(t > 0.0 && t <= 4.0 + 1e-9, "walk_s = 4 s: {t}");
     // optimize records the file's protocol in config.json (randomization on, pushes off).
@@ -756,7 +756,7 @@ fn a_protocol_file_sets_the_experiment_and_a_bad_one_names_its_field() {
         "--out",
         run.to_str().unwrap(),
     ]);
-    let config: serde_json::Value = read_json(&run.join("config.json"));
+    let config = read_json(&run.join("config.json"));
     assert_eq!(config["experiment"]["walk_s"], 4.0);
     assert_eq!(config["experiment"]["noise"]["push_rate"], 0.0);
     assert_eq!(config["experiment"]["randomization"]["joint_offset"], 0.01);
@@ -819,7 +819,7 @@ fn optimize_writes_its_report_and_report_rewrites_it() {
     assert!(md.contains("Table 5") && md.contains("Table 6") && md.contains("Table 11"));
     let out = ok(&["report", d, "--trials", "2"]);
     assert!(out.contains("report.md"));
-    let ev: serde_json::Value = read_json(&dir.join("evaluation.json"));
+    let ev = read_json(&dir.join("evaluation.json"));
     assert_eq!(ev["trials"], 2);
     fails(&["report", "/no/such/run"], "config.json");
 }
@@ -855,7 +855,7 @@ fn export_writes_csv_json_and_robobasic_within_servo_range() {
         "--seconds",
         "1",
     ]);
-    let v: serde_json::Value = json(&exported);
+    let v = json(&exported);
     assert_eq!(v["joints"].as_array().unwrap().len(), 12);
     assert_eq!(
         v["t"].as_array().unwrap().len(),
