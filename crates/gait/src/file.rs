@@ -10,16 +10,18 @@
 //!   "knee": "paper",
 //!   "space": "table1",
 //!   "transfer": { "amplitude_scale": 0.6, "period": 0.45 },
+//!   "startup": { "ramp_steps": 6 },
 //!   "description": "free text",
 //!   "provenance": { "command": "...", "seed": 1, "commit": "..." }
 //! }
 //! ```
-//! `units`, `knee`, `space`, `transfer`, `description` and `provenance` are optional.
+//! `units`, `knee`, `space`, `transfer`, `startup`, `description` and `provenance` are optional;
+//! without `startup` the amplitudes rise over the paper's 3 steps.
 
 use crate::model::{Model, Param, Params};
 use crate::space::SearchSpace;
 use crate::steer::HeadingHold;
-use crate::tfs::{Gait, KneeVariant};
+use crate::tfs::{Gait, KneeVariant, StartUp};
 use serde_json::{Map, Value, json};
 use std::path::Path;
 use thiserror::Error;
@@ -107,13 +109,16 @@ pub struct GaitFile {
     pub transfer: Transfer,
     /// Closed-loop heading hold (`"heading_hold": {"gain": K}`); absent: open-loop, as the paper.
     pub heading: Option<HeadingHold>,
+    /// Steps (half-periods) of the start-up amplitude ramp (`"startup": {"ramp_steps": N}`); the
+    /// paper's 3 when absent. Part of the walk: it is what a robot plays from standing.
+    pub ramp_steps: f64,
     /// Free text.
     pub description: Option<String>,
     /// Where the walk came from (command, seed, commit …), free-form JSON.
     pub provenance: Option<Value>,
 }
 
-const TOP_FIELDS: [&str; 9] = [
+const TOP_FIELDS: [&str; 10] = [
     "model",
     "parameters",
     "units",
@@ -121,6 +126,7 @@ const TOP_FIELDS: [&str; 9] = [
     "space",
     "transfer",
     "heading_hold",
+    "startup",
     "description",
     "provenance",
 ];
@@ -158,6 +164,7 @@ impl GaitFile {
             space: None,
             transfer: Transfer::default(),
             heading: None,
+            ramp_steps: StartUp::default().ramp_steps,
             description: None,
             provenance: None,
         }
@@ -168,6 +175,7 @@ impl GaitFile {
         let mut g = Gait::new(self.model, self.transfer.apply(&self.params));
         g.knee = self.knee;
         g.heading = self.heading;
+        g.startup.ramp_steps = self.ramp_steps;
         g
     }
 
@@ -278,6 +286,14 @@ impl GaitFile {
                 })
             }
         };
+        let mut ramp_steps = StartUp::default().ramp_steps;
+        if let Some(st) = top.get("startup") {
+            let st = object(st, "startup")?;
+            if let Some(k) = st.keys().find(|k| k.as_str() != "ramp_steps") {
+                return Err(GaitFileError::Unknown(format!("startup.{k}")));
+            }
+            ramp_steps = number(st, "ramp_steps", "startup.ramp_steps")?;
+        }
         let description = top
             .get("description")
             .map(|d| string(d, "description").map(str::to_string))
@@ -289,6 +305,7 @@ impl GaitFile {
             space,
             transfer,
             heading,
+            ramp_steps,
             description,
             provenance: top.get("provenance").cloned(),
         };
@@ -297,7 +314,7 @@ impl GaitFile {
     }
 
     /// Checks the values that make a walk playable: a positive period, τ in [0, 1], a non-negative
-    /// amplitude scale, and, where the file names a search space, every parameter inside it.
+    /// amplitude scale, a non-negative ramp, and, where the file names a search space, every parameter inside it.
     pub fn check(&self) -> Result<(), GaitFileError> {
         let bad = |field: &str, msg: String| {
             Err(GaitFileError::Invalid {
@@ -337,6 +354,15 @@ impl GaitFile {
             return bad(
                 "heading_hold.gain",
                 format!("must be a finite number, got {}", h.gain),
+            );
+        }
+        if !(self.ramp_steps.is_finite() && self.ramp_steps >= 0.0) {
+            return bad(
+                "startup.ramp_steps",
+                format!(
+                    "must be a non-negative number of steps (the paper's 3), got {}",
+                    self.ramp_steps
+                ),
             );
         }
         if let Some(space) = self.search_space() {
@@ -385,6 +411,9 @@ impl GaitFile {
         }
         if let Some(h) = self.heading {
             top.insert("heading_hold".into(), json!({ "gain": h.gain }));
+        }
+        if self.ramp_steps != StartUp::default().ramp_steps {
+            top.insert("startup".into(), json!({ "ramp_steps": self.ramp_steps }));
         }
         if let Some(d) = &self.description {
             top.insert("description".into(), json!(d));
@@ -439,11 +468,13 @@ mod tests {
         };
         g.knee = KneeVariant::Smooth;
         g.heading = Some(HeadingHold { gain: 1.5 });
+        g.ramp_steps = 6.0;
         g.description = Some("test".into());
         g.provenance = Some(json!({"seed": 3}));
         let back = GaitFile::from_json(&g.to_json().to_string()).unwrap();
         assert_eq!(back, g);
         assert_eq!(back.gait().heading, Some(HeadingHold { gain: 1.5 }));
+        assert_eq!(back.gait().startup.ramp_steps, 6.0);
         let dir = std::env::temp_dir().join(format!("gaitfile-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join("g.json");
@@ -509,6 +540,14 @@ mod tests {
         let mut v = base();
         v["transfer"] = json!({"amplitude_scale": "big"});
         assert!(err(v).contains("'transfer.amplitude_scale' is not a number"));
+
+        let mut v = base();
+        v["startup"] = json!({"ramp": 6});
+        assert!(err(v).contains("unknown field 'startup.ramp'"));
+
+        let mut v = base();
+        v["startup"] = json!({"ramp_steps": -1.0});
+        assert!(err(v).contains("field 'startup.ramp_steps'"));
 
         let mut v = base();
         v["transfer"] = json!({"scale": 0.5});

@@ -512,6 +512,73 @@ fn heading_hold_from_optimize_to_evaluate_and_export() {
     );
 }
 
+/// `--ramp-steps` writes walks that carry their start-up ramp; export plays it (the commands
+/// differ from the paper's 3-step ramp only while the longer ramp lasts); bad values fail cleanly.
+#[test]
+fn ramp_steps_from_optimize_to_export() {
+    let dir = tmp("ramp");
+    let summary = tiny_cmaes_of("sm", &dir, "6", &["--ramp-steps", "6"]);
+    let best = summary["best_gait_file"].as_str().unwrap();
+    let g = read_json(Path::new(best));
+    assert_eq!(g["startup"]["ramp_steps"], 6.0);
+    let command = g["provenance"]["command"].as_str().unwrap();
+    assert!(command.contains("--ramp-steps 6"), "{command}");
+    assert_eq!(read_json(&dir.join("config.json"))["ramp_steps"], 6.0);
+
+    let period = g["parameters"]["T"].as_f64().unwrap();
+    let rows = |ramp: &str| -> Vec<Vec<f64>> {
+        let out = dir.join(format!("ramp{ramp}.csv"));
+        let args = [
+            "export",
+            best,
+            "--format",
+            "csv",
+            "--seconds",
+            "3",
+            "--ramp-steps",
+            ramp,
+            "--out",
+        ];
+        let mut args = args.to_vec();
+        args.push(out.to_str().unwrap());
+        ok(&args);
+        read(&out)
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+            .collect()
+    };
+    let (own, paper) = (rows("6"), rows("3"));
+    assert_eq!(own.len(), paper.len());
+    let settle = 1.5;
+    let mut differ_in_ramp = false;
+    for (a, b) in own.iter().zip(&paper) {
+        let t = a[0];
+        let same = a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-9);
+        if t < settle || t > settle + 3.0 * period + 1e-6 {
+            assert!(same, "t = {t}: the ramps agree outside the longer one");
+        } else if !same {
+            differ_in_ramp = true;
+        }
+    }
+    assert!(differ_in_ramp, "a 6-step ramp commands less swing early on");
+
+    fails(
+        &["evaluate", "--gait", best, "--ramp-steps=-1"],
+        "--ramp-steps must be ≥ 0",
+    );
+    fails(
+        &[
+            "optimize",
+            "--ramp-steps",
+            "nan",
+            "--out",
+            tmp("ramp-nan").to_str().unwrap(),
+        ],
+        "--ramp-steps must be ≥ 0",
+    );
+}
+
 #[test]
 fn no_push_and_select_stage_re_evaluate_the_bests_and_the_cmaes_mean() {
     let dir = tmp("select");

@@ -28,6 +28,10 @@ pub struct EvaluateArgs {
     /// Override the period T (s).
     #[arg(long)]
     pub period: Option<f64>,
+    /// Override the walk's start-up ramp: the steps (half-periods) over which the amplitudes rise
+    /// from 0 (default: the gait file's "startup", else the paper's 3).
+    #[arg(long, value_name = "STEPS")]
+    pub ramp_steps: Option<f64>,
     /// Print one JSON object on stdout.
     #[arg(long)]
     pub json: bool,
@@ -148,7 +152,7 @@ pub fn run_trials(a: &EvaluateArgs) -> Result<Trials> {
     anyhow::ensure!(a.run.trials > 0, "--trials must be at least 1");
     let robot = Arc::new(load_robot(&a.robot)?);
     let mut file = load_gait(&a.gait)?;
-    super::util::apply_transfer(&mut file, a.scale, a.period)?;
+    super::util::apply_transfer(&mut file, a.scale, a.period, a.ramp_steps)?;
     let gait = file.gait();
     let config = a.protocol.config()?;
     let ev = Evaluator::new(robot.clone(), config, a.run.threads);

@@ -41,6 +41,10 @@ pub struct ExportArgs {
     /// Override the period T (s).
     #[arg(long)]
     pub period: Option<f64>,
+    /// Override the walk's start-up ramp: the steps (half-periods) over which the amplitudes rise
+    /// from 0 (default: the gait file's "startup", else the paper's 3).
+    #[arg(long, value_name = "STEPS")]
+    pub ramp_steps: Option<f64>,
     /// Seconds of walking after the settling (CSV/JSON; RoboBASIC writes the start-up, then loops
     /// one period forever).
     #[arg(long, default_value_t = 10.0)]
@@ -154,7 +158,7 @@ pub fn run(a: ExportArgs) -> Result<()> {
         "--seconds must be positive"
     );
     let mut file = load_gait(&a.gait)?;
-    super::util::apply_transfer(&mut file, a.scale, a.period)?;
+    super::util::apply_transfer(&mut file, a.scale, a.period, a.ramp_steps)?;
     let gait = file.gait();
     if gait.heading.is_some() {
         eprintln!(

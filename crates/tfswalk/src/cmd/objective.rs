@@ -18,6 +18,8 @@ pub struct Objective {
     pub knee: gait::KneeVariant,
     /// Heading hold of the walks evaluated (`None`: open-loop, the paper's).
     pub heading: Option<gait::HeadingHold>,
+    /// Start-up ramp of the walks evaluated, in steps (the paper's 3).
+    pub ramp_steps: f64,
 }
 
 /// The transfer leg's seed is the run's seed mixed with this constant, so its noise differs.
@@ -43,6 +45,7 @@ impl Objective {
             model,
             knee,
             heading: None,
+            ramp_steps: gait::StartUp::default().ramp_steps,
         }
     }
 
@@ -58,14 +61,16 @@ impl Objective {
 
     /// The walk at point `x` of the search box, its amplitudes × `scale`.
     pub fn gait(&self, x: &[f64], scale: f64) -> gait::Gait {
-        gait::Gait {
+        let mut g = gait::Gait {
             knee: self.knee,
             heading: self.heading,
             ..gait::Gait::new(
                 self.model,
                 Params::from_vector(self.model, x).scale_amplitudes(scale),
             )
-        }
+        };
+        g.startup.ramp_steps = self.ramp_steps;
+        g
     }
 
     /// The noise seed of leg `leg`.

@@ -76,6 +76,11 @@ pub struct OptimizeArgs {
     /// as "heading_hold". Unset: open-loop, as the paper.
     #[arg(long, value_name = "GAIN")]
     pub heading_gain: Option<f64>,
+    /// Start-up ramp of every walk evaluated: the steps (half-periods) over which the amplitudes
+    /// rise from 0 after settling. The paper's is 3; a longer one (this project's option) eases a
+    /// fast walk's first steps from standing. The walks written carry it as "startup".
+    #[arg(long, value_name = "STEPS", default_value_t = 3.0)]
+    pub ramp_steps: f64,
     #[command(flatten)]
     pub protocol: super::protocol::ProtocolArgs,
     /// Evaluation trials of the best walk for the report written at the end (plots, report.md;
@@ -143,6 +148,9 @@ fn config_json(
     if let Some(k) = a.heading_gain {
         config["heading_gain"] = json!(k);
     }
+    if a.ramp_steps != gait::StartUp::default().ramp_steps {
+        config["ramp_steps"] = json!(a.ramp_steps);
+    }
     config
 }
 
@@ -168,6 +176,7 @@ struct Outputs {
     model: Model,
     knee: gait::KneeVariant,
     heading: Option<gait::HeadingHold>,
+    ramp_steps: f64,
     provenance: serde_json::Value,
     space: String,
 }
@@ -189,6 +198,7 @@ impl Outputs {
         g.space = gait::SearchSpace::named(&self.space).map(|s| s.name);
         g.knee = self.knee;
         g.heading = self.heading;
+        g.ramp_steps = self.ramp_steps;
         g.provenance = Some(self.provenance.clone());
         g
     }
@@ -298,6 +308,10 @@ pub fn optimize(a: &OptimizeArgs, stop: &AtomicBool) -> Result<Outcome> {
         "--heading-gain must be a number (stride change per radian of heading error)"
     );
     anyhow::ensure!(
+        a.ramp_steps.is_finite() && a.ramp_steps >= 0.0,
+        "--ramp-steps must be ≥ 0 (the paper's ramp is 3 steps)"
+    );
+    anyhow::ensure!(
         a.select == 0 || a.select_trials > 0,
         "--select-trials must be at least 1"
     );
@@ -403,6 +417,7 @@ pub fn optimize(a: &OptimizeArgs, stop: &AtomicBool) -> Result<Outcome> {
     let heading = a.heading_gain.map(|gain| gait::HeadingHold { gain });
     let objective = Objective {
         heading,
+        ramp_steps: a.ramp_steps,
         ..Objective::new(&robot, &exp, a.threads, transfer, a.model, a.knee)
     };
     let provenance = json!({
@@ -411,6 +426,7 @@ pub fn optimize(a: &OptimizeArgs, stop: &AtomicBool) -> Result<Outcome> {
             a.robot, a.model.name(), a.algo.name(), a.evals, a.runs, a.seed,
             if a.knee == gait::KneeVariant::Paper { String::new() } else { format!(" --knee {}", a.knee.name()) }
                 + &a.heading_gain.map(|k| format!(" --heading-gain {k}")).unwrap_or_default()
+                + &if a.ramp_steps == gait::StartUp::default().ramp_steps { String::new() } else { format!(" --ramp-steps {}", a.ramp_steps) }
                 + &a.protocol.flags()
                 + &a.transfer_scale.map(|t| format!(" --transfer-scale {t}")).unwrap_or_default()
                 + &a.transfer_protocol.as_ref().map(|p| format!(" --transfer-protocol {}", p.display())).unwrap_or_default(),
@@ -424,6 +440,7 @@ pub fn optimize(a: &OptimizeArgs, stop: &AtomicBool) -> Result<Outcome> {
         model: a.model,
         knee: a.knee,
         heading,
+        ramp_steps: a.ramp_steps,
         provenance,
         space: robot.space.name.clone(),
     };

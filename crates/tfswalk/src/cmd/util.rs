@@ -30,8 +30,14 @@ pub fn write_atomic(path: &Path, text: &str) -> Result<()> {
     std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))
 }
 
-/// Applies the transfer flags `--scale` (every amplitude ×) and `--period` (T override) to a walk.
-pub fn apply_transfer(file: &mut GaitFile, scale: Option<f64>, period: Option<f64>) -> Result<()> {
+/// Applies the transfer flags `--scale` (every amplitude ×), `--period` (T override) and
+/// `--ramp-steps` (start-up ramp override) to a walk.
+pub fn apply_transfer(
+    file: &mut GaitFile,
+    scale: Option<f64>,
+    period: Option<f64>,
+    ramp_steps: Option<f64>,
+) -> Result<()> {
     if let Some(s) = scale {
         anyhow::ensure!(s.is_finite() && s >= 0.0, "--scale must be ≥ 0");
         file.transfer.amplitude_scale = s;
@@ -39,6 +45,13 @@ pub fn apply_transfer(file: &mut GaitFile, scale: Option<f64>, period: Option<f6
     if let Some(p) = period {
         anyhow::ensure!(p.is_finite() && p > 0.0, "--period must be positive");
         file.transfer.period = Some(p);
+    }
+    if let Some(r) = ramp_steps {
+        anyhow::ensure!(
+            r.is_finite() && r >= 0.0,
+            "--ramp-steps must be ≥ 0 (the paper's ramp is 3 steps)"
+        );
+        file.ramp_steps = r;
     }
     Ok(())
 }
