@@ -51,6 +51,9 @@ fn tmp(name: &str) -> PathBuf {
 fn gait_show_and_sample_write_the_promised_csv() {
     let out = ok(&["gait", "show", "paper:robonova-cm-pso"]);
     assert!(out.contains("CM") && out.contains("tau") && out.contains("bounds check (table1): ok"));
+    assert!(out.contains("ramp:   3 steps"), "{out}");
+    let learned = ok(&["gait", "show", "learned:robonova"]);
+    assert!(learned.contains("ramp:   6 steps"), "{learned}");
     let dir = tmp("sample");
     std::fs::create_dir_all(&dir).unwrap();
     let csv = dir.join("s.csv");

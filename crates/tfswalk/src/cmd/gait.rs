@@ -73,6 +73,16 @@ fn show(arg: &str) -> Result<()> {
         Some(h) => println!("steer:  heading hold, gain {} (closed loop)", h.gain),
         None => println!("steer:  none (open loop, as the paper)"),
     }
+    println!(
+        "ramp:   {} steps ({:.3} s){}",
+        file.ramp_steps,
+        file.ramp_steps * file.gait().period() / 2.0,
+        if file.ramp_steps == gait::StartUp::default().ramp_steps {
+            " (the paper's)"
+        } else {
+            ""
+        }
+    );
     if let Some(d) = &file.description {
         println!("about:  {d}");
     }
