@@ -515,6 +515,33 @@ fn heading_hold_from_optimize_to_evaluate_and_export() {
     );
 }
 
+/// The shipped Robonova-I walk keeps what it ships for (issue 7's goal): it walks without falling at
+/// full amplitude and, exported at the paper's 60 %, under domain randomization (10 trials each
+/// here; README and docs/learning.md give the 50-trial numbers).
+#[test]
+fn learned_robonova_walks_at_full_amplitude_and_at_60_percent_under_randomization() {
+    let eval = |extra: &[&str]| -> serde_json::Value {
+        let mut args = vec![
+            "evaluate",
+            "--robot",
+            "robonova",
+            "--gait",
+            "learned:robonova",
+            "--trials",
+            "10",
+            "--json",
+        ];
+        args.extend_from_slice(extra);
+        json(&ok(&args))
+    };
+    let full = eval(&[]);
+    assert_eq!(full["falls"], 0, "{full}");
+    assert!(full["x_mean"].as_f64().unwrap() > 7.0, "{full}");
+    let transfer = eval(&["--scale", "0.6", "--randomize"]);
+    assert_eq!(transfer["falls"], 0, "{transfer}");
+    assert!(transfer["x_mean"].as_f64().unwrap() > 4.0, "{transfer}");
+}
+
 /// `--ramp-steps` writes walks that carry their start-up ramp; export plays it (the commands
 /// differ from the paper's 3-step ramp only while the longer ramp lasts); bad values fail cleanly.
 #[test]
