@@ -21,7 +21,7 @@
 use crate::model::{Model, Param, Params};
 use crate::space::SearchSpace;
 use crate::steer::HeadingHold;
-use crate::tfs::{Gait, KneeVariant, StartUp};
+use crate::tfs::{Gait, KneeVariant, PAPER_RAMP_STEPS};
 use serde_json::{Map, Value, json};
 use std::path::Path;
 use thiserror::Error;
@@ -164,7 +164,7 @@ impl GaitFile {
             space: None,
             transfer: Transfer::default(),
             heading: None,
-            ramp_steps: StartUp::default().ramp_steps,
+            ramp_steps: PAPER_RAMP_STEPS,
             description: None,
             provenance: None,
         }
@@ -286,7 +286,7 @@ impl GaitFile {
                 })
             }
         };
-        let mut ramp_steps = StartUp::default().ramp_steps;
+        let mut ramp_steps = PAPER_RAMP_STEPS;
         if let Some(st) = top.get("startup") {
             let st = object(st, "startup")?;
             if let Some(k) = st.keys().find(|k| k.as_str() != "ramp_steps") {
@@ -314,7 +314,8 @@ impl GaitFile {
     }
 
     /// Checks the values that make a walk playable: a positive period, τ in [0, 1], a non-negative
-    /// amplitude scale, a non-negative ramp, and, where the file names a search space, every parameter inside it.
+    /// amplitude scale, a non-negative ramp, and, where the file names a search space, every
+    /// parameter inside it.
     pub fn check(&self) -> Result<(), GaitFileError> {
         let bad = |field: &str, msg: String| {
             Err(GaitFileError::Invalid {
@@ -412,7 +413,7 @@ impl GaitFile {
         if let Some(h) = self.heading {
             top.insert("heading_hold".into(), json!({ "gain": h.gain }));
         }
-        if self.ramp_steps != StartUp::default().ramp_steps {
+        if self.ramp_steps != PAPER_RAMP_STEPS {
             top.insert("startup".into(), json!({ "ramp_steps": self.ramp_steps }));
         }
         if let Some(d) = &self.description {

@@ -41,4 +41,7 @@ pub use model::{Model, Param, Params};
 pub use preset::{LEARNED, PRESETS, preset, preset_names};
 pub use space::{Bound, ParamError, SearchSpace};
 pub use steer::{HeadingFilter, HeadingHold};
-pub use tfs::{GAIT_JOINTS, Gait, GaitJoint, JointTargets, KneeVariant, NUM_GAIT_JOINTS, StartUp};
+pub use tfs::{
+    GAIT_JOINTS, Gait, GaitJoint, JointTargets, KneeVariant, NUM_GAIT_JOINTS, PAPER_RAMP_STEPS,
+    StartUp,
+};

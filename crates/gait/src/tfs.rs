@@ -133,6 +133,9 @@ impl FromStr for KneeVariant {
     }
 }
 
+/// Steps (half-periods) of the paper's start-up amplitude ramp.
+pub const PAPER_RAMP_STEPS: f64 = 3.0;
+
 /// The start-up heuristic: settle into the initial posture, then ramp the amplitudes.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct StartUp {
@@ -150,7 +153,7 @@ impl Default for StartUp {
         StartUp {
             settle_s: 1.5,
             move_s: 1.0,
-            ramp_steps: 3.0,
+            ramp_steps: PAPER_RAMP_STEPS,
         }
     }
 }

@@ -558,7 +558,7 @@ fn ramp_steps_from_optimize_to_export() {
     let period = g["parameters"]["T"].as_f64().unwrap();
     let rows = |ramp: &str| -> Vec<Vec<f64>> {
         let out = dir.join(format!("ramp{ramp}.csv"));
-        let args = [
+        ok(&[
             "export",
             best,
             "--format",
@@ -568,10 +568,8 @@ fn ramp_steps_from_optimize_to_export() {
             "--ramp-steps",
             ramp,
             "--out",
-        ];
-        let mut args = args.to_vec();
-        args.push(out.to_str().unwrap());
-        ok(&args);
+            out.to_str().unwrap(),
+        ]);
         read(&out)
             .lines()
             .skip(1)

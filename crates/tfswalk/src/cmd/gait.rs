@@ -77,7 +77,7 @@ fn show(arg: &str) -> Result<()> {
         "ramp:   {} steps ({:.3} s){}",
         file.ramp_steps,
         file.ramp_steps * file.gait().period() / 2.0,
-        if file.ramp_steps == gait::StartUp::default().ramp_steps {
+        if file.ramp_steps == gait::PAPER_RAMP_STEPS {
             " (the paper's)"
         } else {
             ""

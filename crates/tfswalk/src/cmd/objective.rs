@@ -45,7 +45,7 @@ impl Objective {
             model,
             knee,
             heading: None,
-            ramp_steps: gait::StartUp::default().ramp_steps,
+            ramp_steps: gait::PAPER_RAMP_STEPS,
         }
     }
 
@@ -61,16 +61,18 @@ impl Objective {
 
     /// The walk at point `x` of the search box, its amplitudes × `scale`.
     pub fn gait(&self, x: &[f64], scale: f64) -> gait::Gait {
-        let mut g = gait::Gait {
+        gait::Gait {
             knee: self.knee,
             heading: self.heading,
+            startup: gait::StartUp {
+                ramp_steps: self.ramp_steps,
+                ..gait::StartUp::default()
+            },
             ..gait::Gait::new(
                 self.model,
                 Params::from_vector(self.model, x).scale_amplitudes(scale),
             )
-        };
-        g.startup.ramp_steps = self.ramp_steps;
-        g
+        }
     }
 
     /// The noise seed of leg `leg`.

@@ -79,7 +79,7 @@ pub struct OptimizeArgs {
     /// Start-up ramp of every walk evaluated: the steps (half-periods) over which the amplitudes
     /// rise from 0 after settling. The paper's is 3; a longer one (this project's option) eases a
     /// fast walk's first steps from standing. The walks written carry it as "startup".
-    #[arg(long, value_name = "STEPS", default_value_t = 3.0)]
+    #[arg(long, value_name = "STEPS", default_value_t = gait::PAPER_RAMP_STEPS)]
     pub ramp_steps: f64,
     #[command(flatten)]
     pub protocol: super::protocol::ProtocolArgs,
@@ -148,7 +148,7 @@ fn config_json(
     if let Some(k) = a.heading_gain {
         config["heading_gain"] = json!(k);
     }
-    if a.ramp_steps != gait::StartUp::default().ramp_steps {
+    if a.ramp_steps != gait::PAPER_RAMP_STEPS {
         config["ramp_steps"] = json!(a.ramp_steps);
     }
     config
@@ -307,10 +307,7 @@ pub fn optimize(a: &OptimizeArgs, stop: &AtomicBool) -> Result<Outcome> {
         a.heading_gain.is_none_or(f64::is_finite),
         "--heading-gain must be a number (stride change per radian of heading error)"
     );
-    anyhow::ensure!(
-        a.ramp_steps.is_finite() && a.ramp_steps >= 0.0,
-        "--ramp-steps must be ≥ 0 (the paper's ramp is 3 steps)"
-    );
+    super::util::check_ramp_steps(a.ramp_steps)?;
     anyhow::ensure!(
         a.select == 0 || a.select_trials > 0,
         "--select-trials must be at least 1"
@@ -426,7 +423,7 @@ pub fn optimize(a: &OptimizeArgs, stop: &AtomicBool) -> Result<Outcome> {
             a.robot, a.model.name(), a.algo.name(), a.evals, a.runs, a.seed,
             if a.knee == gait::KneeVariant::Paper { String::new() } else { format!(" --knee {}", a.knee.name()) }
                 + &a.heading_gain.map(|k| format!(" --heading-gain {k}")).unwrap_or_default()
-                + &if a.ramp_steps == gait::StartUp::default().ramp_steps { String::new() } else { format!(" --ramp-steps {}", a.ramp_steps) }
+                + &if a.ramp_steps == gait::PAPER_RAMP_STEPS { String::new() } else { format!(" --ramp-steps {}", a.ramp_steps) }
                 + &a.protocol.flags()
                 + &a.transfer_scale.map(|t| format!(" --transfer-scale {t}")).unwrap_or_default()
                 + &a.transfer_protocol.as_ref().map(|p| format!(" --transfer-protocol {}", p.display())).unwrap_or_default(),

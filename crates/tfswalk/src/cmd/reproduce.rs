@@ -163,7 +163,7 @@ fn run_study(
             init: None,
             knee: gait::KneeVariant::Paper,
             heading_gain: None,
-            ramp_steps: gait::StartUp::default().ramp_steps,
+            ramp_steps: gait::PAPER_RAMP_STEPS,
             report_trials: trials,
             protocol: Default::default(),
             sigma0: 0.3,

@@ -47,12 +47,18 @@ pub fn apply_transfer(
         file.transfer.period = Some(p);
     }
     if let Some(r) = ramp_steps {
-        anyhow::ensure!(
-            r.is_finite() && r >= 0.0,
-            "--ramp-steps must be ≥ 0 (the paper's ramp is 3 steps)"
-        );
+        check_ramp_steps(r)?;
         file.ramp_steps = r;
     }
+    Ok(())
+}
+
+/// Checks a `--ramp-steps` value (optimize, evaluate, export): a finite number ≥ 0.
+pub fn check_ramp_steps(steps: f64) -> Result<()> {
+    anyhow::ensure!(
+        steps.is_finite() && steps >= 0.0,
+        "--ramp-steps must be ≥ 0 (the paper's ramp is 3 steps)"
+    );
     Ok(())
 }
 
