@@ -8,6 +8,7 @@
 //! * [`file`] — gait files (JSON) with optional transfer adjustments.
 //! * [`preset`] — the paper's published best parameter sets (Tables 6 and 10).
 //! * [`steer`] — heading hold: optional closed-loop steering (this project's, not the paper's).
+//! * [`template`] — a walk without its parameter values (model, knee, heading hold, start-up).
 //!
 //! # Sign conventions (the one place they are defined)
 //! Every angle this crate produces is in radians and is a rotation about an axis of the *torso* frame
@@ -34,6 +35,7 @@ pub mod model;
 pub mod preset;
 pub mod space;
 pub mod steer;
+pub mod template;
 pub mod tfs;
 
 pub use file::{GaitFile, GaitFileError, Transfer};
@@ -41,6 +43,7 @@ pub use model::{Model, Param, Params};
 pub use preset::{LEARNED, PRESETS, preset, preset_names};
 pub use space::{Bound, ParamError, SearchSpace};
 pub use steer::{HeadingFilter, HeadingHold};
+pub use template::WalkTemplate;
 pub use tfs::{
     GAIT_JOINTS, Gait, GaitJoint, JointTargets, KneeVariant, NUM_GAIT_JOINTS, PAPER_RAMP_STEPS,
     StartUp,

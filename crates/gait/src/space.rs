@@ -80,6 +80,26 @@ fn with_xm(paper: [Bound; 10]) -> [Bound; NUM_PARAMS] {
 }
 
 impl SearchSpace {
+    /// Sets the bounds of the parameter named `name` (as in gait files: `Oh`, `A`, …, `Sc`) to
+    /// [lo, hi]. The message names what is wrong: an unknown parameter or an empty interval.
+    pub fn set_bound(&mut self, name: &str, lo: f64, hi: f64) -> Result<(), String> {
+        let p = Param::from_name(name).ok_or_else(|| {
+            format!(
+                "unknown parameter '{name}' (expected one of {})",
+                ALL_PARAMS
+                    .iter()
+                    .map(|p| p.name())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        })?;
+        if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
+            return Err(format!("[{lo}, {hi}] is not an interval (finite lo ≤ hi)"));
+        }
+        self.bounds[p as usize] = Bound { lo, hi };
+        Ok(())
+    }
+
     /// Table 1: the Robonova-I search space (USARSim), plus [`XM_BOUNDS`].
     pub fn table1() -> SearchSpace {
         SearchSpace {

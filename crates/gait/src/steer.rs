@@ -25,6 +25,7 @@ pub const MAX_STEER: f64 = 0.5;
 
 /// Heading hold's settings, stored in a gait file as `"heading_hold": {"gain": K}`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct HeadingHold {
     /// Stride change per radian of (filtered) heading error, 1/rad; positive: a leftward error
     /// lengthens the right leg's swing.

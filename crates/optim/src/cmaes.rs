@@ -17,6 +17,7 @@ use serde::{Deserialize, Serialize};
 
 /// CMA-ES settings.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct CmaesConfig {
     /// Population λ; `None` = 4 + ⌊3 ln D⌋.
     pub population: Option<usize>,
@@ -286,15 +287,26 @@ impl Optimizer for Cmaes {
         self.pending_u.iter().map(|u| self.to_box(u)).collect()
     }
 
-    fn tell(&mut self, fitness: &[f64]) {
+    /// A told point that is not the sample asked in its place (a caller's injected point) enters
+    /// the update as that point, normalized to the unit box.
+    fn tell(&mut self, points: &[Vec<f64>], fitness: &[f64]) {
         assert_eq!(
             fitness.len(),
             self.pending_u.len(),
             "one fitness per sample"
         );
-        for (u, f) in self.pending_u.iter().zip(fitness) {
-            let x = self.to_box(u);
-            self.best.offer(&x, sane(*f));
+        assert_eq!(points.len(), fitness.len(), "one point per fitness");
+        for i in 0..points.len() {
+            let x = self.to_box(&self.pending_u[i]);
+            if x != points[i] {
+                let n = self.bounds.dim();
+                let b = &self.bounds;
+                self.pending_u[i] = DVector::from_fn(n, |d, _| {
+                    ((points[i][d] - b.lo[d]) / b.width(d)).clamp(0.0, 1.0)
+                });
+            }
+            let x = self.to_box(&self.pending_u[i]);
+            self.best.offer(&x, sane(fitness[i]));
         }
         self.update(fitness);
         self.pending_u.clear();
@@ -331,7 +343,7 @@ mod tests {
             assert!(xs.iter().all(|x| b.contains(x)));
             // Optimum at the lower corner (1, 1, 1): outside the interior.
             let f: Vec<f64> = xs.iter().map(|x| -x.iter().sum::<f64>()).collect();
-            c.tell(&f);
+            c.tell(&xs, &f);
         }
         let (x, _) = c.best().unwrap();
         assert!(x.iter().all(|v| (v - 1.0).abs() < 1e-6), "{x:?}");
@@ -348,7 +360,7 @@ mod tests {
         for _ in 0..3000 {
             let xs = c.ask();
             let f: Vec<f64> = xs.iter().map(|x| -Function::Rastrigin.eval(x)).collect();
-            c.tell(&f);
+            c.tell(&xs, &f);
             if c.restarts > 0 {
                 break;
             }

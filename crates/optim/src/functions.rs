@@ -137,7 +137,7 @@ pub fn benchmark(
                 -v
             })
             .collect();
-        opt.tell(&values);
+        opt.tell(&batch, &values);
     }
     BenchResult {
         evals: spent,

@@ -10,6 +10,7 @@ use serde::{Deserialize, Serialize};
 
 /// GA settings.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct GaConfig {
     /// Initial individuals S_i.
     pub initial: usize,
@@ -19,6 +20,13 @@ pub struct GaConfig {
     pub selected: usize,
     /// Per-gene mutation probability p_m.
     pub mutation: f64,
+}
+
+impl Default for GaConfig {
+    /// The paper's settings (GaConfig::table3).
+    fn default() -> Self {
+        GaConfig::table3()
+    }
 }
 
 impl GaConfig {
@@ -149,9 +157,13 @@ impl Optimizer for Ga {
         self.pending.clone()
     }
 
-    fn tell(&mut self, fitness: &[f64]) {
+    /// The told points join the population (a caller's injected point replaces the child asked
+    /// in its place).
+    fn tell(&mut self, points: &[Vec<f64>], fitness: &[f64]) {
         assert_eq!(fitness.len(), self.pending.len(), "one fitness per child");
-        for (genes, &f) in std::mem::take(&mut self.pending).into_iter().zip(fitness) {
+        assert_eq!(points.len(), fitness.len(), "one point per fitness");
+        self.pending.clear();
+        for (genes, &f) in points.iter().map(|x| self.bounds.clamp(x)).zip(fitness) {
             let f = sane(f);
             self.best.offer(&genes, f);
             self.population.push(Individual { genes, fitness: f });
@@ -186,7 +198,7 @@ mod tests {
             assert_eq!(kids.len(), if g == 0 { 20 } else { 10 });
             assert!(kids.iter().all(|k| b.contains(k)));
             let f: Vec<f64> = kids.iter().map(|x| -Function::Rastrigin.eval(x)).collect();
-            ga.tell(&f);
+            ga.tell(&kids, &f);
             assert!(ga.population.len() <= 20);
             let pop_best = ga.population[0].fitness;
             assert!(pop_best >= best, "generation {g} lost its best");
@@ -199,10 +211,10 @@ mod tests {
     fn roulette_handles_all_equal_and_negative_fitness() {
         let mut ga = Ga::new(GaConfig::table3(), Bounds::cube(3, 0.0, 1.0), 2);
         let kids = ga.ask();
-        ga.tell(&vec![-80.0; kids.len()]);
+        ga.tell(&kids, &vec![-80.0; kids.len()]);
         let kids = ga.ask();
         assert_eq!(kids.len(), 10);
-        ga.tell(&vec![f64::NAN; kids.len()]);
+        ga.tell(&kids, &vec![f64::NAN; kids.len()]);
         assert!(ga.population.iter().all(|i| i.fitness == -80.0));
     }
 }

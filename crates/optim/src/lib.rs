@@ -4,12 +4,29 @@
 //! * [`ga`] — the paper's real-valued GA (shifted roulette, one-point crossover, replacement
 //!   mutation, survival of the S_m fittest), Table 3.
 //! * [`cmaes`] — CMA-ES after Hansen's tutorial, with box handling and optional IPOP restarts.
-//! * [`runner`] — one generic loop (ask → evaluate a batch → tell) with observers beside it: history,
-//!   checkpoints, progress.
+//! * [`runner`] — one generic loop (ask → evaluate a batch → tell) for any [`Optimizer`], with
+//!   observers beside it (history, checkpoints, progress), stopping rules beside the budget, points a
+//!   caller injects, and the evaluation counter handed to the objective.
 //! * [`functions`] — standard test functions for benchmarking the optimizers.
 //!
 //! Every optimizer owns a seeded ChaCha8 generator; its whole state (generator included) serializes
 //! with serde, so stopping after any generation and resuming gives bit-identically the same run.
+//!
+//! ```
+//! use optim::{Bounds, OptimizerConfig, Runner, RunState};
+//! use std::sync::atomic::AtomicBool;
+//!
+//! // Maximize −‖x‖² over [−5, 5]³ with CMA-ES, settings from a serde config.
+//! let config: OptimizerConfig = serde_json::from_str(r#"{"algo": "cmaes", "sigma0": 0.3}"#).unwrap();
+//! let mut opt = config.build(Bounds::cube(3, -5.0, 5.0), 7);
+//! let mut state = RunState::default();
+//! let sphere = |batch: &[Vec<f64>], _first: u64| {
+//!     batch.iter().map(|x| -x.iter().map(|v| v * v).sum::<f64>()).collect()
+//! };
+//! Runner::new(2000).run(&mut opt, &mut state, sphere, &mut [], &AtomicBool::new(false)).unwrap();
+//! let (_, best) = optim::Optimizer::best(&opt).unwrap();
+//! assert!(best > -1e-6);
+//! ```
 
 pub mod bounds;
 pub mod cmaes;
@@ -23,18 +40,22 @@ pub use cmaes::{Cmaes, CmaesConfig};
 pub use ga::{Ga, GaConfig};
 pub use pso::{Pso, PsoConfig};
 pub use runner::{
-    Checkpoint, CheckpointError, HistoryEntry, Observer, RunState, Runner, StopReason,
+    Checkpoint, CheckpointError, HistoryEntry, Observer, RunError, RunState, Runner, StopReason,
+    StopRules,
 };
 
 use serde::{Deserialize, Serialize};
 
-/// The ask/tell interface every optimizer implements. The caller evaluates each batch (in parallel,
-/// or on other machines) and reports the fitness values in the same order; higher is better.
+/// The ask/tell interface every optimizer implements (a user's own optimizer too: the
+/// [`Runner`] drives any type implementing it). The caller evaluates each batch (in parallel, or on
+/// other machines) and reports the points with their fitness values; higher is better.
 pub trait Optimizer {
     /// Candidates to evaluate next (each inside the bounds).
     fn ask(&mut self) -> Vec<Vec<f64>>;
-    /// Fitness of the candidates returned by the last [`Optimizer::ask`], in order.
-    fn tell(&mut self, fitness: &[f64]);
+    /// The evaluated points and their fitness, in the order of the last [`Optimizer::ask`]. A
+    /// caller may replace asked points by its own (an injected start walk, say): the optimizer
+    /// learns from the points it is told, not from the ones it asked for.
+    fn tell(&mut self, points: &[Vec<f64>], fitness: &[f64]);
     /// The best candidate seen so far and its fitness.
     fn best(&self) -> Option<(&[f64], f64)>;
     /// The search box.
@@ -90,16 +111,111 @@ pub enum AnyOptimizer {
     Cmaes(Box<Cmaes>),
 }
 
+/// Which optimizer with which settings, as one serde value: `{"algo": "pso", "particles": 20,
+/// ...}`, `{"algo": "ga", ...}` or `{"algo": "cmaes", "sigma0": 0.3, ...}`; fields left out take the
+/// defaults ([`PsoConfig::table2`], [`GaConfig::table3`], [`CmaesConfig::default`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "algo", rename_all = "lowercase")]
+pub enum OptimizerConfig {
+    /// The paper's PSO.
+    Pso(PsoConfig),
+    /// The paper's GA.
+    Ga(GaConfig),
+    /// CMA-ES.
+    Cmaes(CmaesConfig),
+}
+
+impl OptimizerConfig {
+    /// The default settings of `algo` (PSO: Table 2, GA: Table 3, CMA-ES: Hansen's defaults).
+    pub fn default_for(algo: Algo) -> OptimizerConfig {
+        match algo {
+            Algo::Pso => OptimizerConfig::Pso(PsoConfig::table2()),
+            Algo::Ga => OptimizerConfig::Ga(GaConfig::table3()),
+            Algo::Cmaes => OptimizerConfig::Cmaes(CmaesConfig::default()),
+        }
+    }
+
+    /// Which algorithm.
+    pub fn algo(&self) -> Algo {
+        match self {
+            OptimizerConfig::Pso(_) => Algo::Pso,
+            OptimizerConfig::Ga(_) => Algo::Ga,
+            OptimizerConfig::Cmaes(_) => Algo::Cmaes,
+        }
+    }
+
+    /// Checks every setting's range; the message names the field, its value and the range.
+    pub fn check(&self) -> Result<(), String> {
+        let positive = |name: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(format!("{name} = {v}: must be a positive number"))
+            }
+        };
+        let at_least = |name: &str, v: usize, min: usize| {
+            if v >= min {
+                Ok(())
+            } else {
+                Err(format!("{name} = {v}: must be at least {min}"))
+            }
+        };
+        match self {
+            OptimizerConfig::Pso(c) => {
+                at_least("particles", c.particles, 1)?;
+                for (n, v) in [("omega", c.omega), ("phi_p", c.phi_p), ("phi_g", c.phi_g)] {
+                    if !v.is_finite() || v < 0.0 {
+                        return Err(format!("{n} = {v}: must be a number ≥ 0"));
+                    }
+                }
+                if !(0.0..=1.0).contains(&c.epsilon) {
+                    return Err(format!("epsilon = {}: must be in [0, 1]", c.epsilon));
+                }
+                if !c.init_velocity_scale.is_finite() || c.init_velocity_scale < 0.0 {
+                    return Err(format!(
+                        "init_velocity_scale = {}: must be a number ≥ 0",
+                        c.init_velocity_scale
+                    ));
+                }
+            }
+            OptimizerConfig::Ga(c) => {
+                at_least("initial", c.initial, 1)?;
+                at_least("max_population", c.max_population, 1)?;
+                at_least("selected", c.selected, 1)?;
+                if !(0.0..=1.0).contains(&c.mutation) {
+                    return Err(format!("mutation = {}: must be in [0, 1]", c.mutation));
+                }
+            }
+            OptimizerConfig::Cmaes(c) => {
+                positive("sigma0", c.sigma0)?;
+                if let Some(p) = c.population {
+                    at_least("population", p, 2)?;
+                }
+                if !c.bound_penalty.is_finite() || c.bound_penalty < 0.0 {
+                    return Err(format!(
+                        "bound_penalty = {}: must be a number ≥ 0",
+                        c.bound_penalty
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// A fresh optimizer with these settings over `bounds`, seeded with `seed`.
+    pub fn build(&self, bounds: Bounds, seed: u64) -> AnyOptimizer {
+        match *self {
+            OptimizerConfig::Pso(c) => AnyOptimizer::Pso(Pso::new(c, bounds, seed)),
+            OptimizerConfig::Ga(c) => AnyOptimizer::Ga(Ga::new(c, bounds, seed)),
+            OptimizerConfig::Cmaes(c) => AnyOptimizer::Cmaes(Box::new(Cmaes::new(c, bounds, seed))),
+        }
+    }
+}
+
 impl AnyOptimizer {
     /// A fresh optimizer of `algo` with its default (paper) settings.
     pub fn new(algo: Algo, bounds: Bounds, seed: u64) -> AnyOptimizer {
-        match algo {
-            Algo::Pso => AnyOptimizer::Pso(Pso::new(PsoConfig::table2(), bounds, seed)),
-            Algo::Ga => AnyOptimizer::Ga(Ga::new(GaConfig::table3(), bounds, seed)),
-            Algo::Cmaes => {
-                AnyOptimizer::Cmaes(Box::new(Cmaes::new(CmaesConfig::default(), bounds, seed)))
-            }
-        }
+        OptimizerConfig::default_for(algo).build(bounds, seed)
     }
 
     /// Which algorithm this is.
@@ -132,8 +248,8 @@ impl Optimizer for AnyOptimizer {
     fn ask(&mut self) -> Vec<Vec<f64>> {
         self.inner_mut().ask()
     }
-    fn tell(&mut self, fitness: &[f64]) {
-        self.inner_mut().tell(fitness)
+    fn tell(&mut self, points: &[Vec<f64>], fitness: &[f64]) {
+        self.inner_mut().tell(points, fitness)
     }
     fn best(&self) -> Option<(&[f64], f64)> {
         self.inner().best()

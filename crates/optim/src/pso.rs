@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 
 /// PSO settings.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct PsoConfig {
     /// Number of particles P.
     pub particles: usize,
@@ -23,6 +24,13 @@ pub struct PsoConfig {
     /// Initial velocities are uniform in ±scale·(u − l). Default 1 (the standard SPSO choice; the
     /// paper does not say).
     pub init_velocity_scale: f64,
+}
+
+impl Default for PsoConfig {
+    /// The paper's settings (PsoConfig::table2).
+    fn default() -> Self {
+        PsoConfig::table2()
+    }
 }
 
 impl PsoConfig {
@@ -156,9 +164,15 @@ impl Optimizer for Pso {
         self.swarm.iter().map(|p| p.x.clone()).collect()
     }
 
-    fn tell(&mut self, fitness: &[f64]) {
+    /// A told point that is not the particle's position (a caller's injected point) moves the
+    /// particle there, keeping its velocity.
+    fn tell(&mut self, points: &[Vec<f64>], fitness: &[f64]) {
         assert_eq!(fitness.len(), self.swarm.len(), "one fitness per particle");
-        for (p, &f) in self.swarm.iter_mut().zip(fitness) {
+        assert_eq!(points.len(), fitness.len(), "one point per fitness");
+        for ((p, &f), x) in self.swarm.iter_mut().zip(fitness).zip(points) {
+            if p.x != *x {
+                p.x = self.bounds.clamp(x);
+            }
             let f = sane(f);
             if f > p.best_f || p.best_f == f64::NEG_INFINITY {
                 p.best_f = f;
@@ -197,7 +211,7 @@ mod tests {
             }
             // A deceptive fitness that pulls particles against the walls.
             let f: Vec<f64> = xs.iter().map(|x| x[0] * 3.0 - x[1] + x[2]).collect();
-            pso.tell(&f);
+            pso.tell(&xs, &f);
         }
     }
 
@@ -211,7 +225,7 @@ mod tests {
         let mut pso = Pso::new(cfg, b, 1);
         pso.swarm[0].x = vec![0.9];
         pso.swarm[0].v = vec![0.5];
-        pso.tell(&[0.0]);
+        pso.tell(&[vec![0.9]], &[0.0]);
         pso.ask();
         // v = ω·0.5 = 0.45 → x would be 1.35 > 1: clamped to 1, v = −0.7·0.45.
         assert_eq!(pso.swarm[0].x, vec![1.0]);
@@ -232,7 +246,7 @@ mod tests {
             for _ in 0..5 {
                 let xs = pso.ask();
                 let f: Vec<f64> = xs.iter().map(|x| -Function::Sphere.eval(x)).collect();
-                pso.tell(&f);
+                pso.tell(&xs, &f);
                 all.extend(xs);
             }
             all

@@ -22,4 +22,4 @@ pub use experiment::{DrDraw, Evaluation, ExperimentConfig, RunResult, Trajectory
 /// The MuJoCo bindings this crate is built on, for dependents that hold simulation state.
 pub use mujoco_rs;
 pub use noise::{DomainRandomization, NoiseConfig};
-pub use robot::{BUNDLED, Robot, RobotError};
+pub use robot::{BUNDLED, PsoSettings, Robot, RobotError};

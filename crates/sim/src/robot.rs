@@ -167,6 +167,21 @@ pub struct RobotSpec {
     /// The gait (preset name or file) commands use when none is given.
     #[serde(default)]
     pub default_gait: Option<String>,
+    /// The paper's PSO settings that `optimize --algo pso` uses on this robot: `table2` (the
+    /// Robonova-I's, the default) or `table8` (the 3D-soccer Nao's).
+    #[serde(default)]
+    pub pso: PsoSettings,
+}
+
+/// Which of the paper's PSO tables a robot is optimized with (its description's `pso` field).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PsoSettings {
+    /// Table 2 (Robonova-I): 20 particles.
+    #[default]
+    Table2,
+    /// Table 8 (3D soccer Nao): 200 particles.
+    Table8,
 }
 
 /// One actuated joint of the compiled model.
@@ -439,16 +454,8 @@ impl Robot {
                 let mut s = SearchSpace::table1();
                 s.name = format!("{} bounds", spec.name);
                 for (k, [lo, hi]) in map {
-                    let p = gait::Param::from_name(k).ok_or_else(|| {
-                        invalid(&format!("search_space.{k}"), "unknown parameter".into())
-                    })?;
-                    if lo.is_nan() || hi.is_nan() || lo > hi {
-                        return Err(invalid(
-                            &format!("search_space.{k}"),
-                            format!("[{lo}, {hi}] is empty"),
-                        ));
-                    }
-                    s.bounds[p as usize] = gait::Bound { lo: *lo, hi: *hi };
+                    s.set_bound(k, *lo, *hi)
+                        .map_err(|m| invalid(&format!("search_space.{k}"), m))?;
                 }
                 s
             }

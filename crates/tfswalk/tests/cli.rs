@@ -469,7 +469,7 @@ fn heading_hold_from_optimize_to_evaluate_and_export() {
             .contains("--heading-gain 1.5")
     );
     let config = read_json(&dir.join("config.json"));
-    assert_eq!(config["heading_gain"], 1.5);
+    assert_eq!(config["walk"]["heading_hold"]["gain"], 1.5);
 
     // The open-loop XM walk of session 6 (learned:nao until heading hold).
     let open_walk = concat!(
@@ -553,7 +553,10 @@ fn ramp_steps_from_optimize_to_export() {
     assert_eq!(g["startup"]["ramp_steps"], 6.0);
     let command = g["provenance"]["command"].as_str().unwrap();
     assert!(command.contains("--ramp-steps 6"), "{command}");
-    assert_eq!(read_json(&dir.join("config.json"))["ramp_steps"], 6.0);
+    assert_eq!(
+        read_json(&dir.join("config.json"))["walk"]["ramp_steps"],
+        6.0
+    );
 
     let period = g["parameters"]["T"].as_f64().unwrap();
     let rows = |ramp: &str| -> Vec<Vec<f64>> {
@@ -624,7 +627,7 @@ fn no_push_and_select_stage_re_evaluate_the_bests_and_the_cmaes_mean() {
             "--no-push",
         ],
     );
-    let config = read_json(&dir.join("config.json"));
+    let config = read_json(&dir.join("protocol.json"));
     assert_eq!(
         config["experiment"]["noise"]["push_rate"], 0.0,
         "--no-push is in the protocol"
@@ -685,7 +688,7 @@ fn transfer_scale_adds_a_randomized_scaled_leg_to_every_evaluation() {
         ],
     );
     let config = read_json(&dir.join("config.json"));
-    assert_eq!(config["transfer_scale"], 0.6);
+    assert_eq!(config["transfer"]["scale"], 0.6);
     // The selection stage runs every candidate in both legs: 3 + 3 trials.
     let csv = read(&dir.join("selection.csv"));
     for row in csv.lines().skip(1) {
@@ -730,8 +733,9 @@ fn transfer_scale_adds_a_randomized_scaled_leg_to_every_evaluation() {
         "10",
         &["--transfer-scale", "0.6", "--transfer-protocol", f],
     );
-    let config = read_json(&run.join("config.json"));
-    let leg = &config["transfer_experiment"];
+    let config = read_json(&run.join("protocol.json"));
+    assert_eq!(config["transfer"][1], 0.6);
+    let leg = &config["transfer"][0];
     assert_eq!(leg["walk_s"], 2.0);
     assert_eq!(leg["runs"], 1);
     assert_eq!(leg["randomization"]["servo_speed"][0], 1.0);
@@ -851,7 +855,7 @@ fn a_protocol_file_sets_the_experiment_and_a_bad_one_names_its_field() {
         "--out",
         run.to_str().unwrap(),
     ]);
-    let config = read_json(&run.join("config.json"));
+    let config = read_json(&run.join("protocol.json"));
     assert_eq!(config["experiment"]["walk_s"], 4.0);
     assert_eq!(config["experiment"]["noise"]["push_rate"], 0.0);
     assert_eq!(config["experiment"]["randomization"]["joint_offset"], 0.01);

@@ -1,13 +1,12 @@
-//! `tfswalk evaluate`: the paper's Table 11 protocol — N independent 20 s trials of one walk.
+//! `tfswalk evaluate`: the paper's Table 11 protocol — N independent 20 s trials of one walk. The
+//! flags convert into a [`study::EvaluateConfig`] and [`study::evaluate`] runs it.
 
-use super::robot::load_robot;
-use super::util::{load_gait, write_atomic};
 use anyhow::{Context, Result};
 use clap::Args;
-use serde::{Deserialize, Serialize};
-use sim::{Evaluator, ExperimentConfig, RunResult, Trajectory};
+use sim::{ExperimentConfig, RunResult, Trajectory};
 use std::path::PathBuf;
-use std::sync::Arc;
+use study::stats::{DrawColumns, TrialStats, trials_csv};
+use study::{EvaluateConfig, Trials, write_atomic};
 
 /// `tfswalk evaluate` flags.
 #[derive(Args)]
@@ -54,114 +53,21 @@ pub struct TrialArgs {
     pub threads: usize,
 }
 
-/// Statistics of a set of trials, in the layout of the paper's Table 11.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct TrialStats {
-    /// Number of trials.
-    pub trials: usize,
-    /// Mean forward distance (m).
-    pub x_mean: f64,
-    /// Its standard deviation.
-    pub x_sd: f64,
-    /// Mean |lateral deviation| (m).
-    pub y_abs_mean: f64,
-    /// Its standard deviation.
-    pub y_abs_sd: f64,
-    /// Mean time walked (s).
-    pub time_mean: f64,
-    /// Its standard deviation.
-    pub time_sd: f64,
-    /// Trials that fell (settling included).
-    pub falls: usize,
-    /// Mean eq. 9 fitness.
-    pub fitness_mean: f64,
-}
-
-fn mean_sd(v: impl Iterator<Item = f64> + Clone) -> (f64, f64) {
-    let n = v.clone().count().max(1) as f64;
-    let m = v.clone().sum::<f64>() / n;
-    let var = v.map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
-    (m, var.sqrt())
-}
-
-impl TrialStats {
-    /// Statistics of `runs`.
-    pub fn of(runs: &[RunResult]) -> TrialStats {
-        let (x_mean, x_sd) = mean_sd(runs.iter().map(|r| r.x));
-        let (y_abs_mean, y_abs_sd) = mean_sd(runs.iter().map(|r| r.y.abs()));
-        let (time_mean, time_sd) = mean_sd(runs.iter().map(|r| r.time));
-        TrialStats {
-            trials: runs.len(),
-            x_mean,
-            x_sd,
-            y_abs_mean,
-            y_abs_sd,
-            time_mean,
-            time_sd,
-            falls: runs.iter().filter(|r| r.fell || r.unstable).count(),
-            fitness_mean: runs.iter().map(|r| r.fitness).sum::<f64>() / runs.len().max(1) as f64,
+impl EvaluateArgs {
+    /// The evaluation these flags describe.
+    pub fn config(&self) -> EvaluateConfig {
+        EvaluateConfig {
+            robot: self.robot.clone(),
+            gait: self.gait.clone(),
+            trials: self.run.trials,
+            seed: self.run.seed,
+            threads: self.run.threads,
+            protocol: self.protocol.spec(),
+            scale: self.scale,
+            period: self.period,
+            ramp_steps: self.ramp_steps,
         }
     }
-}
-
-/// One trial's domain-randomization draw as named numbers ([`sim::DrDraw::columns`]).
-pub type DrawColumns = Vec<(String, f64)>;
-
-/// Per-trial CSV; with `draws` (one per trial, under domain randomization) each row also lists
-/// its trial's draw, so falls can be traced to the friction, offsets, ... that caused them.
-pub fn trials_csv(runs: &[RunResult], draws: &[DrawColumns]) -> String {
-    let mut s = String::from("trial,x,y,time,fell,unstable,stayed,diverged,punishment,fitness");
-    for (name, _) in draws.first().into_iter().flatten() {
-        s += &format!(",dr_{name}");
-    }
-    s.push('\n');
-    for (i, r) in runs.iter().enumerate() {
-        s += &format!(
-            "{i},{:.6},{:.6},{:.3},{},{},{},{},{},{:.6}",
-            r.x, r.y, r.time, r.fell, r.unstable, r.stayed, r.diverged, r.punishment, r.fitness
-        );
-        for (_, v) in draws.get(i).into_iter().flatten() {
-            s += &format!(",{v:.6}");
-        }
-        s.push('\n');
-    }
-    s
-}
-
-/// What `evaluate` measured: each trial with its trajectory, the robot's name, and each trial's
-/// randomization draw (empty without `--randomize`).
-pub struct Trials {
-    /// Each trial's outcome and trajectory.
-    pub results: Vec<(RunResult, Trajectory)>,
-    /// The robot's name.
-    pub robot: String,
-    /// Each trial's randomization draw (empty when randomization is off).
-    pub draws: Vec<DrawColumns>,
-}
-
-/// The randomization draw of each of `trials` trials (noise index 0, as [`Evaluator::trials`]);
-/// empty when `ev` does not randomize.
-pub fn draw_columns(ev: &Evaluator, seed: u64, trials: usize) -> Vec<DrawColumns> {
-    (0..trials as u64)
-        .filter_map(|r| ev.draw(seed, 0, r).map(|d| d.columns(&ev.robot)))
-        .collect()
-}
-
-/// Runs the trials and returns results with trajectories.
-pub fn run_trials(a: &EvaluateArgs) -> Result<Trials> {
-    anyhow::ensure!(a.run.trials > 0, "--trials must be at least 1");
-    let robot = Arc::new(load_robot(&a.robot)?);
-    let mut file = load_gait(&a.gait)?;
-    super::util::apply_transfer(&mut file, a.scale, a.period, a.ramp_steps)?;
-    let gait = file.gait();
-    let config = a.protocol.config()?;
-    let ev = Evaluator::new(robot.clone(), config, a.run.threads);
-    let draws = draw_columns(&ev, a.run.seed, a.run.trials);
-    Ok(Trials {
-        results: ev.trials(&gait, a.run.trials, a.run.seed, 0),
-        robot: robot.name().to_string(),
-        draws,
-    })
 }
 
 /// Writes trials.csv (with each trial's randomization `draws`, if any), the trajectories and the
@@ -191,9 +97,8 @@ pub fn run(a: EvaluateArgs) -> Result<()> {
         results,
         robot,
         draws,
-    } = run_trials(&a)?;
-    let runs: Vec<RunResult> = results.iter().map(|r| r.0).collect();
-    let s = TrialStats::of(&runs);
+        stats,
+    } = study::evaluate(&a.config())?;
     if let Some(dir) = &a.out {
         let title = format!(
             "Torso X–Y paths: {} on {robot}, {} trials",
@@ -201,28 +106,25 @@ pub fn run(a: EvaluateArgs) -> Result<()> {
         );
         write_outputs(dir, &results, &draws, &title)?;
     }
-    s.print(a.json, &format!("{} on {robot}", a.gait), a.run.seed)
+    print_stats(
+        &stats,
+        a.json,
+        &format!("{} on {robot}", a.gait),
+        a.run.seed,
+    )
 }
 
-impl TrialStats {
-    /// Prints the statistics: one JSON object, or a short table headed by `what`.
-    pub fn print(&self, json: bool, what: &str, seed: u64) -> Result<()> {
-        if json {
-            println!("{}", serde_json::to_string(self)?);
-        } else {
-            println!("{what}: {} trials of 20 s (seed {seed})", self.trials);
-            println!("  x distance   {:7.3} ± {:.3} m", self.x_mean, self.x_sd);
-            println!(
-                "  |y| deviation{:7.3} ± {:.3} m",
-                self.y_abs_mean, self.y_abs_sd
-            );
-            println!(
-                "  time walked  {:7.2} ± {:.2} s",
-                self.time_mean, self.time_sd
-            );
-            println!("  falls        {} / {}", self.falls, self.trials);
-            println!("  mean fitness {:7.3}", self.fitness_mean);
-        }
-        Ok(())
+/// Prints trial statistics: one JSON object, or a short table headed by `what`.
+pub fn print_stats(s: &TrialStats, json: bool, what: &str, seed: u64) -> Result<()> {
+    if json {
+        println!("{}", serde_json::to_string(s)?);
+    } else {
+        println!("{what}: {} trials of 20 s (seed {seed})", s.trials);
+        println!("  x distance   {:7.3} ± {:.3} m", s.x_mean, s.x_sd);
+        println!("  |y| deviation{:7.3} ± {:.3} m", s.y_abs_mean, s.y_abs_sd);
+        println!("  time walked  {:7.2} ± {:.2} s", s.time_mean, s.time_sd);
+        println!("  falls        {} / {}", s.falls, s.trials);
+        println!("  mean fitness {:7.3}", s.fitness_mean);
     }
+    Ok(())
 }

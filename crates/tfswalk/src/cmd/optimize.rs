@@ -1,38 +1,65 @@
-//! `tfswalk optimize`: the walk optimization (the README's main job).
+//! `tfswalk optimize`: the walk optimization (the README's main job). The flags convert into a
+//! [`study::OptimizeConfig`] (or `--config FILE` gives one) and [`study::optimize`] runs it; this
+//! module adds the progress display and the report at the end.
 //!
-//! DIR receives `config.json` (the exact configuration), `checkpoint.json` (after every
-//! generation, written atomically), `history.csv` (best-so-far per generation), `best_gait.json`
-//! (the best walk, with its provenance), `summary.json` and, at the end, the report of
-//! `tfswalk report` (plots, `report.md`, `evaluation.json`). `--resume` continues a run in DIR
-//! bit-identically; Ctrl-C stops after the generation in flight with the checkpoint written.
+//! DIR receives what [`study::run`] documents (`config.json`, `protocol.json`,
+//! `checkpoint.json`, `history.csv`, `best_gait.json`, `summary.json`, the selection stage's
+//! files) and, at the end, the report of `tfswalk report` (plots, `report.md`,
+//! `evaluation.json`). `--resume` continues a run in DIR bit-identically; Ctrl-C stops after the
+//! generation in flight with the checkpoint written.
 
-use super::objective::Objective;
-use super::robot::load_robot;
-use super::selection::{Stage, select};
-use super::util::{param_columns, param_values, write_atomic};
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use clap::Args;
-use gait::{GaitFile, Model, Params};
+use gait::{Model, WalkTemplate};
 use indicatif::{ProgressBar, ProgressStyle};
-use optim::runner::CheckpointObserver;
-use optim::{
-    Algo, AnyOptimizer, Bounds, Checkpoint, Ga, GaConfig, Observer, Optimizer, Pso, PsoConfig,
-    RunState, Runner, StopReason,
-};
+use optim::{Algo, AnyOptimizer, Observer, Optimizer, OptimizerConfig, RunError, RunState};
 use serde_json::json;
-use sim::ExperimentConfig;
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
+use study::{OptimizeConfig, Selection, TransferLeg};
+
+/// Flags that describe the run and so cannot be combined with `--config FILE`.
+const RUN_FLAGS: [&str; 20] = [
+    "robot",
+    "space",
+    "model",
+    "algo",
+    "evals",
+    "runs",
+    "seed",
+    "init",
+    "knee",
+    "heading_gain",
+    "ramp_steps",
+    "report_trials",
+    "sigma0",
+    "select",
+    "select_trials",
+    "transfer_scale",
+    "transfer_protocol",
+    "protocol",
+    "randomize",
+    "no_push",
+];
 
 /// `tfswalk optimize` flags.
 #[derive(Args, Clone)]
 pub struct OptimizeArgs {
+    /// The whole run from a config file (TOML, or JSON: a run directory's config.json is one),
+    /// instead of the flags below; --out, --threads, --resume and --json still apply.
+    #[arg(long, value_name = "FILE", conflicts_with_all = RUN_FLAGS)]
+    pub config: Option<PathBuf>,
     /// A bundled robot (robonova, nao, t1, k1) or a robot description .toml.
     #[arg(long, default_value = "robonova")]
     pub robot: String,
+    /// A search-space file (TOML of bounds per parameter, e.g. `Hc = [-0.4, 0.4]`, optionally
+    /// `base = "table9"`) over the robot's own space: the search box without a copy of the robot
+    /// description.
+    #[arg(long, value_name = "FILE")]
+    pub space: Option<PathBuf>,
     /// Walking model: sm, am or cm (the paper's), or xm (CM plus seven extra Fourier terms; this
     /// project's, not the paper's: see docs/models.md).
     #[arg(long, default_value = "am")]
@@ -49,10 +76,10 @@ pub struct OptimizeArgs {
     /// Seed of the optimizer and of every noise stream.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Worker threads (0 = one per core).
+    /// Worker threads (0 = one per core); results do not depend on it.
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
-    /// Output directory (default runs/<robot>-<model>-<algo>-s<seed>).
+    /// Output directory (default runs/<robot>-<model>-<algo>-s<seed>, or the config's "out").
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Continue the run saved in the output directory.
@@ -61,8 +88,9 @@ pub struct OptimizeArgs {
     /// Print a final JSON summary on stdout.
     #[arg(long)]
     pub json: bool,
-    /// Start from this walk (a gait file or preset of the same model) instead of a random point:
-    /// the CMA-ES mean starts there with step size --sigma0. Only with --algo cmaes.
+    /// Start from this walk (a gait file or preset of the same or a smaller model): the CMA-ES
+    /// mean starts there with step size --sigma0; PSO and GA evaluate it as their first
+    /// candidate (and learn from it).
     #[arg(long)]
     pub init: Option<String>,
     /// Knee equation: paper (eq. 2 as printed, the reference) or smooth (a half-sine that starts
@@ -116,120 +144,74 @@ pub struct OptimizeArgs {
     pub transfer_protocol: Option<PathBuf>,
 }
 
-/// The configuration stored with a run (compared on resume).
-/// `transfer` is the transfer leg's protocol when a --transfer-protocol file gave it.
-fn config_json(
-    a: &OptimizeArgs,
-    robot: &sim::Robot,
-    exp: &ExperimentConfig,
-    transfer: Option<&ExperimentConfig>,
-) -> serde_json::Value {
-    let mut config = json!({
-        "robot": a.robot,
-        "robot_name": robot.name(),
-        "model": a.model.name(),
-        "algo": a.algo.name(),
-        "evals": a.evals,
-        "runs": a.runs,
-        "seed": a.seed,
-        "init": a.init,
-        "knee": a.knee.name(),
-        "sigma0": a.sigma0,
-        "search_space": robot.space,
-        "experiment": exp,
-    });
-    // Only when set, so the checkpoints of runs without it still resume.
-    if let Some(t) = a.transfer_scale {
-        config["transfer_scale"] = json!(t);
-    }
-    if let Some(t) = transfer {
-        config["transfer_experiment"] = json!(t);
-    }
-    if let Some(k) = a.heading_gain {
-        config["heading_gain"] = json!(k);
-    }
-    if a.ramp_steps != gait::PAPER_RAMP_STEPS {
-        config["ramp_steps"] = json!(a.ramp_steps);
-    }
-    config
-}
-
-fn fresh_optimizer(algo: Algo, bounds: Bounds, seed: u64, table9: bool) -> AnyOptimizer {
-    match algo {
-        Algo::Pso => AnyOptimizer::Pso(Pso::new(
-            if table9 {
-                PsoConfig::table8()
-            } else {
-                PsoConfig::table2()
+impl OptimizeArgs {
+    /// The run these flags describe (`--config FILE`'s, with --out and --threads applied).
+    pub fn config(&self) -> Result<OptimizeConfig> {
+        if let Some(path) = &self.config {
+            let mut c = OptimizeConfig::load(path)?;
+            if self.out.is_some() {
+                c.out.clone_from(&self.out);
+            }
+            if self.threads != 0 {
+                c.threads = self.threads;
+            }
+            return Ok(c);
+        }
+        study::walks::check_ramp_steps(self.ramp_steps)?;
+        anyhow::ensure!(
+            self.heading_gain.is_none_or(f64::is_finite),
+            "--heading-gain must be a number (stride change per radian of heading error)"
+        );
+        anyhow::ensure!(
+            self.transfer_protocol.is_none() || self.transfer_scale.is_some(),
+            "--transfer-protocol is the transfer leg's protocol: it needs --transfer-scale"
+        );
+        anyhow::ensure!(
+            self.select == 0 || self.select_trials > 0,
+            "--select-trials must be at least 1"
+        );
+        anyhow::ensure!(
+            self.sigma0.is_finite() && self.sigma0 > 0.0,
+            "--sigma0 = {}: must be a positive fraction of each parameter's range",
+            self.sigma0
+        );
+        // PSO's settings are the robot's (the paper's Table 8 on the Nao); --sigma0 is CMA-ES's.
+        let robot = study::walks::load_robot(&self.robot)?;
+        let optimizer = match study::run::optimizer_for(self.algo, &robot) {
+            OptimizerConfig::Cmaes(c) => OptimizerConfig::Cmaes(optim::CmaesConfig {
+                sigma0: self.sigma0,
+                ..c
+            }),
+            other => other,
+        };
+        Ok(OptimizeConfig {
+            robot: self.robot.clone(),
+            space: self.space.clone(),
+            walk: WalkTemplate {
+                model: self.model,
+                knee: self.knee,
+                heading_hold: self.heading_gain.map(|gain| gait::HeadingHold { gain }),
+                ramp_steps: self.ramp_steps,
             },
-            bounds,
-            seed,
-        )),
-        Algo::Ga => AnyOptimizer::Ga(Ga::new(GaConfig::table3(), bounds, seed)),
-        Algo::Cmaes => AnyOptimizer::new(Algo::Cmaes, bounds, seed),
-    }
-}
-
-/// Writes history.csv and best_gait.json after every generation.
-struct Outputs {
-    dir: PathBuf,
-    model: Model,
-    knee: gait::KneeVariant,
-    heading: Option<gait::HeadingHold>,
-    ramp_steps: f64,
-    provenance: serde_json::Value,
-    space: String,
-}
-
-impl Outputs {
-    /// The selection stage's pick as a gait file: its command names the stage's flags.
-    fn selected_gait(&self, x: &[f64], candidates: usize, trials: usize) -> GaitFile {
-        let mut g = self.best_gait(x);
-        if let Some(serde_json::Value::Object(p)) = &mut g.provenance
-            && let Some(serde_json::Value::String(cmd)) = p.get_mut("command")
-        {
-            *cmd += &format!(" --select {candidates} --select-trials {trials}");
-        }
-        g
-    }
-
-    fn best_gait(&self, best: &[f64]) -> GaitFile {
-        let mut g = GaitFile::new(self.model, Params::from_vector(self.model, best));
-        g.space = gait::SearchSpace::named(&self.space).map(|s| s.name);
-        g.knee = self.knee;
-        g.heading = self.heading;
-        g.ramp_steps = self.ramp_steps;
-        g.provenance = Some(self.provenance.clone());
-        g
-    }
-}
-
-impl Observer for Outputs {
-    fn on_generation(
-        &mut self,
-        optimizer: &AnyOptimizer,
-        state: &RunState,
-        _batch: &[Vec<f64>],
-        _fitness: &[f64],
-    ) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
-        let mut csv =
-            String::from("generation,evaluations,best_fitness,generation_best,generation_mean");
-        csv += &param_columns(self.model);
-        csv.push('\n');
-        for h in &state.history {
-            csv += &format!(
-                "{},{},{},{},{}",
-                h.generation, h.evaluations, h.best_fitness, h.generation_best, h.generation_mean
-            );
-            csv += &param_values(&h.best);
-            csv.push('\n');
-        }
-        write_atomic(&self.dir.join("history.csv"), &csv)?;
-        if let Some((best, _)) = optimizer.best() {
-            self.best_gait(best)
-                .save(&self.dir.join("best_gait.json"))?;
-        }
-        Ok(())
+            optimizer,
+            evals: self.evals,
+            runs: self.runs,
+            seed: self.seed,
+            init: self.init.clone(),
+            protocol: self.protocol.spec(),
+            transfer: self.transfer_scale.map(|scale| TransferLeg {
+                scale,
+                protocol: self.transfer_protocol.clone(),
+            }),
+            selection: (self.select > 0).then_some(Selection {
+                candidates: self.select,
+                trials: self.select_trials,
+            }),
+            stop: Default::default(),
+            report_trials: self.report_trials,
+            threads: self.threads,
+            out: self.out.clone(),
+        })
     }
 }
 
@@ -242,13 +224,21 @@ struct Progress {
 }
 
 impl Observer for Progress {
+    fn on_init(&mut self, _: &AnyOptimizer, state: &RunState) -> Result<(), RunError> {
+        self.start_evals = state.evaluations;
+        if let Some(b) = &self.bar {
+            b.set_position(state.evaluations as u64);
+        }
+        Ok(())
+    }
+
     fn on_generation(
         &mut self,
         optimizer: &AnyOptimizer,
         state: &RunState,
         _batch: &[Vec<f64>],
         _fitness: &[f64],
-    ) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+    ) -> Result<(), RunError> {
         let best = optimizer.best().map_or(f64::NAN, |b| b.1);
         let secs = self.started.elapsed().as_secs_f64();
         let rate = (state.evaluations - self.start_evals) as f64 / secs.max(1e-9);
@@ -267,272 +257,57 @@ impl Observer for Progress {
         }
         Ok(())
     }
+
+    fn on_final(
+        &mut self,
+        _: &AnyOptimizer,
+        _: &RunState,
+        _: optim::StopReason,
+    ) -> Result<(), RunError> {
+        if let Some(b) = &self.bar {
+            b.finish();
+        }
+        Ok(())
+    }
 }
 
-/// The result of an optimization.
-pub struct Outcome {
-    /// Best fitness.
-    pub best_fitness: f64,
-    /// Evaluations spent.
-    pub evaluations: usize,
-    /// Where the best walk is.
-    pub best_gait_file: PathBuf,
-    /// Wall seconds.
-    pub seconds: f64,
-    /// Interrupted by Ctrl-C.
-    pub interrupted: bool,
-    /// The selection stage's pick (with --select).
-    pub selected_gait_file: Option<PathBuf>,
-}
-
-fn commit() -> String {
-    option_env!("TFSWALK_COMMIT")
-        .unwrap_or("unknown")
-        .to_string()
-}
-
-/// Runs an optimization with `stop` as its interrupt flag.
-pub fn optimize(a: &OptimizeArgs, stop: &AtomicBool) -> Result<Outcome> {
-    anyhow::ensure!(a.evals > 0, "--evals must be at least 1");
-    anyhow::ensure!(a.runs > 0, "--runs must be at least 1");
-    anyhow::ensure!(
-        a.transfer_scale.is_none_or(|t| t > 0.0 && t.is_finite()),
-        "--transfer-scale must be a positive number (the paper's transfer used 0.6)"
-    );
-    anyhow::ensure!(
-        a.transfer_protocol.is_none() || a.transfer_scale.is_some(),
-        "--transfer-protocol is the transfer leg's protocol: it needs --transfer-scale"
-    );
-    anyhow::ensure!(
-        a.heading_gain.is_none_or(f64::is_finite),
-        "--heading-gain must be a number (stride change per radian of heading error)"
-    );
-    super::util::check_ramp_steps(a.ramp_steps)?;
-    anyhow::ensure!(
-        a.select == 0 || a.select_trials > 0,
-        "--select-trials must be at least 1"
-    );
-    let robot = Arc::new(load_robot(&a.robot)?);
-    let dir = a.out.clone().unwrap_or_else(|| {
-        PathBuf::from(format!(
-            "runs/{}-{}-{}-s{}",
-            robot.name(),
-            a.model.name(),
-            a.algo.name(),
-            a.seed
-        ))
-    });
-    let ck_path = dir.join("checkpoint.json");
-    let exp = ExperimentConfig {
-        runs: a.runs,
-        ..a.protocol.config()?
-    };
-    // The transfer leg's protocol file, loaded as --protocol is (Objective::transfer turns its
-    // randomization on).
-    let own_transfer = a
-        .transfer_protocol
-        .as_ref()
-        .map(|path| {
-            super::protocol::ProtocolArgs {
-                protocol: Some(path.clone()),
-                randomize: false,
-                no_push: a.protocol.no_push,
-            }
-            .config()
-        })
-        .transpose()?;
-    let transfer = a
-        .transfer_scale
-        .map(|s| (Objective::transfer(&exp, own_transfer), s));
-    // Recorded only when a file gave it, so runs without one keep their config.json (and resume).
-    let recorded = transfer
-        .as_ref()
-        .filter(|_| a.transfer_protocol.is_some())
-        .map(|t| &t.0);
-    let config = config_json(a, &robot, &exp, recorded);
-    let (mut opt, mut state) = if a.resume {
-        if !ck_path.exists() {
-            bail!(
-                "--resume: no checkpoint in {} (start a run there first)",
-                dir.display()
-            );
-        }
-        let ck = Checkpoint::load(&ck_path)?;
-        let mut saved = ck.config.clone();
-        let mut now = config.clone();
-        // The budget may be extended on resume; everything else must match.
-        saved["evals"] = json!(null);
-        now["evals"] = json!(null);
-        if saved != now {
-            bail!(
-                "--resume: the checkpoint in {} was made with a different configuration \
-                 (robot, model, algo, runs, seed or protocol); see its config.json",
-                dir.display()
-            );
-        }
-        (ck.optimizer, ck.state)
-    } else {
-        if ck_path.exists() || dir.join("best_gait.json").exists() {
-            bail!(
-                "{} already holds a run: pass --resume to continue it, or choose another --out",
-                dir.display()
-            );
-        }
-        std::fs::create_dir_all(&dir)
-            .with_context(|| format!("cannot create output directory {}", dir.display()))?;
-        let (lo, hi) = robot.space.limits(a.model);
-        let bounds = Bounds::new(lo, hi).context("search space")?;
-        let mut opt = fresh_optimizer(a.algo, bounds, a.seed, robot.space.name == "table9");
-        if let AnyOptimizer::Cmaes(c) = &mut opt {
-            c.sigma_override(a.sigma0);
-        }
-        if let Some(init) = &a.init {
-            let g = super::util::load_gait(init)?;
-            anyhow::ensure!(
-                a.model.contains(g.model),
-                "--init {init}: a {} walk, but --model is {} (a walk of a smaller model can start a \
-                 larger one: sm ⊂ am ⊂ cm ⊂ xm)",
-                g.model.name(),
-                a.model.name()
-            );
-            let x = g.params.to_vector(a.model);
-            robot
-                .space
-                .validate(a.model, &x)
-                .with_context(|| format!("--init {init}: outside the robot's search space"))?;
-            match &mut opt {
-                AnyOptimizer::Cmaes(c) => c.start_at(&x, a.sigma0),
-                _ => bail!("--init is supported with --algo cmaes only"),
-            }
-        }
-        (opt, RunState::default())
-    };
-    write_atomic(
-        &dir.join("config.json"),
-        &serde_json::to_string_pretty(&config)?,
-    )?;
-    let heading = a.heading_gain.map(|gain| gait::HeadingHold { gain });
-    let objective = Objective {
-        heading,
-        ramp_steps: a.ramp_steps,
-        ..Objective::new(&robot, &exp, a.threads, transfer, a.model, a.knee)
-    };
-    let provenance = json!({
-        "command": format!(
-            "tfswalk optimize --robot {} --model {} --algo {} --evals {} --runs {} --seed {}{}{}",
-            a.robot, a.model.name(), a.algo.name(), a.evals, a.runs, a.seed,
-            if a.knee == gait::KneeVariant::Paper { String::new() } else { format!(" --knee {}", a.knee.name()) }
-                + &a.heading_gain.map(|k| format!(" --heading-gain {k}")).unwrap_or_default()
-                + &if a.ramp_steps == gait::PAPER_RAMP_STEPS { String::new() } else { format!(" --ramp-steps {}", a.ramp_steps) }
-                + &a.protocol.flags()
-                + &a.transfer_scale.map(|t| format!(" --transfer-scale {t}")).unwrap_or_default()
-                + &a.transfer_protocol.as_ref().map(|p| format!(" --transfer-protocol {}", p.display())).unwrap_or_default(),
-            a.init.as_ref().map(|i| format!(" --init {i} --sigma0 {}", a.sigma0)).unwrap_or_default()
-        ),
-        "seed": a.seed,
-        "commit": commit(),
-    });
-    let mut outputs = Outputs {
-        dir: dir.clone(),
-        model: a.model,
-        knee: a.knee,
-        heading,
-        ramp_steps: a.ramp_steps,
-        provenance,
-        space: robot.space.name.clone(),
-    };
-    let mut checkpoint = CheckpointObserver {
-        path: ck_path,
-        config,
-    };
+/// Runs `config` with a progress display and, when it finished and asks for one, the report.
+pub fn optimize(
+    config: &OptimizeConfig,
+    resume: bool,
+    quiet: bool,
+    stop: &AtomicBool,
+) -> Result<study::Outcome> {
     let bar = std::io::stderr().is_terminal().then(|| {
-        let b = ProgressBar::new(a.evals as u64);
+        let b = ProgressBar::new(config.evals as u64);
         b.set_style(
             ProgressStyle::with_template(
                 "{elapsed_precise} [{bar:30}] {pos}/{len} evals  {msg}  eta {eta}",
             )
             .expect("a valid template"),
         );
-        b.set_position(state.evaluations as u64);
         b
     });
     let mut progress = Progress {
         bar,
-        budget: a.evals,
+        budget: config.evals,
         started: Instant::now(),
-        start_evals: state.evaluations,
+        start_evals: 0,
     };
-    let seed = a.seed;
-    let started = Instant::now();
-    let mut index = state.evaluations as u64;
-    let reason = Runner { budget: a.evals }
-        .run(
-            &mut opt,
-            &mut state,
-            |batch| {
-                let fitness = objective.fitness(batch, seed, index);
-                index += batch.len() as u64;
-                fitness
-            },
-            &mut [&mut checkpoint, &mut outputs, &mut progress],
-            stop,
-        )
-        .map_err(|e| anyhow::anyhow!("{e}"))?;
-    if let Some(b) = &progress.bar {
-        b.finish();
-    }
-    let (best, best_fitness) = opt
-        .best()
-        .map(|(x, f)| (x.to_vec(), f))
-        .context("no evaluation was made")?;
-    let best_gait_file = dir.join("best_gait.json");
-    outputs.best_gait(&best).save(&best_gait_file)?;
-    let interrupted = reason == StopReason::Interrupted;
-    let selected_gait_file = if !interrupted && a.select > 0 {
-        let stage = Stage {
-            candidates: a.select,
-            trials: a.select_trials,
-            seed: a.seed,
-            dir: dir.clone(),
-        };
-        Some(select(&stage, &objective, &opt, &state, |x| {
-            outputs.selected_gait(x, a.select, a.select_trials)
-        })?)
-    } else {
-        None
-    };
-    let seconds = started.elapsed().as_secs_f64();
-    write_atomic(
-        &dir.join("summary.json"),
-        &serde_json::to_string_pretty(&json!({
-            "best_fitness": best_fitness,
-            "evaluations": state.evaluations,
-            "generations": state.generations,
-            "best": best,
-            "seconds_this_session": seconds,
-            "interrupted": interrupted,
-            "selected_gait_file": selected_gait_file,
-        }))?,
-    )?;
-    if !interrupted && a.report_trials > 0 {
+    let outcome = study::optimize(config, resume, stop, &mut [&mut progress])?;
+    if !outcome.interrupted && config.report_trials > 0 {
         super::report::run(super::report::ReportArgs {
-            dir: dir.clone(),
+            dir: outcome.dir.clone(),
             run: super::evaluate::TrialArgs {
-                trials: a.report_trials,
-                seed: a.seed,
-                threads: a.threads,
+                trials: config.report_trials,
+                seed: config.seed,
+                threads: config.threads,
             },
-            quiet: a.json,
-        })?;
+            quiet,
+        })
+        .context("the report at the end of the run")?;
     }
-    Ok(Outcome {
-        best_fitness,
-        evaluations: state.evaluations,
-        best_gait_file,
-        seconds,
-        interrupted,
-        selected_gait_file,
-    })
+    Ok(outcome)
 }
 
 /// Runs `tfswalk optimize`.
@@ -545,7 +320,8 @@ pub fn run(a: OptimizeArgs) -> Result<()> {
             stop.store(true, Ordering::SeqCst);
         });
     }
-    let o = optimize(&a, &stop)?;
+    let config = a.config()?;
+    let o = optimize(&config, a.resume, a.json, &stop)?;
     if a.json {
         let mut summary = json!({
             "best_fitness": o.best_fitness,
@@ -553,6 +329,7 @@ pub fn run(a: OptimizeArgs) -> Result<()> {
             "best_gait_file": o.best_gait_file,
             "seconds": o.seconds,
             "interrupted": o.interrupted,
+            "stop_reason": o.reason,
         });
         if let Some(f) = &o.selected_gait_file {
             summary["selected_gait_file"] = json!(f);

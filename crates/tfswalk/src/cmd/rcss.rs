@@ -1,6 +1,6 @@
 //! `tfswalk rcss serve|play|evaluate`: walks inside the RoboCup 3D league's own server.
 
-use super::evaluate::{TrialStats, write_outputs};
+use super::evaluate::{print_stats, write_outputs};
 use super::robot::load_robot;
 use super::util::load_gait;
 use anyhow::{Context, Result};
@@ -10,6 +10,7 @@ use sim::experiment::{ExperimentConfig, RunResult, Trajectory};
 use sim::noise::stream;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
+use study::TrialStats;
 
 /// `tfswalk rcss` subcommands.
 #[derive(Subcommand)]
@@ -145,7 +146,8 @@ pub fn run(c: RcssCmd) -> Result<()> {
                 write_outputs(dir, &results, &[], &title)?;
             }
             let runs: Vec<RunResult> = results.iter().map(|r| r.0).collect();
-            TrialStats::of(&runs).print(
+            print_stats(
+                &TrialStats::of(&runs),
                 a.json,
                 &format!("{} on {robot} in rcssservermj", a.gait),
                 a.seed,

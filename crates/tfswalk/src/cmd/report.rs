@@ -2,16 +2,18 @@
 //! Figs. 5–6), the best walk's joint trajectories (Fig. 11), the X–Y torso paths of its evaluation
 //! trials (Fig. 9) — and `report.md` with Tables 5, 6 and 11 in the paper's layout.
 
-use super::evaluate::{TrialArgs, TrialStats, draw_columns, trials_csv};
+use super::evaluate::TrialArgs;
 use super::robot::load_robot;
 use super::util::write_atomic;
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use gait::{GAIT_JOINTS, Gait, GaitFile};
 use report::{Chart, Series, SeriesStyle, markdown_table};
-use sim::{Evaluator, ExperimentConfig, RunResult, Trajectory};
+use sim::{Evaluator, RunResult, Trajectory};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
+use study::TrialStats;
+use study::stats::{draw_columns, trials_csv};
 
 /// `tfswalk report` flags.
 #[derive(Args)]
@@ -182,35 +184,33 @@ pub fn table6(walks: &[(String, GaitFile)]) -> String {
 pub fn run(a: ReportArgs) -> Result<()> {
     let dir = &a.dir;
     anyhow::ensure!(a.run.trials > 0, "--trials must be at least 1");
-    let config: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(dir.join("config.json")).with_context(|| {
-            format!(
-                "{}/config.json (is this a `tfswalk optimize` directory?)",
-                dir.display()
-            )
-        })?,
-    )
-    .with_context(|| format!("{}/config.json", dir.display()))?;
-    let robot_arg = config["robot"]
-        .as_str()
-        .with_context(|| format!("{}/config.json: field 'robot' missing", dir.display()))?;
+    // A run's config (older run directories: their config.json's own keys) and protocol.
+    let (config, raw, exp) = study::run::read_run(dir)?;
+    let (robot_arg, algo, model) = match &config {
+        Some(c) => (
+            c.robot.clone(),
+            c.optimizer.algo().name().to_string(),
+            c.walk.model.name().to_string(),
+        ),
+        None => (
+            raw["robot"]
+                .as_str()
+                .with_context(|| format!("{}/config.json: field 'robot' missing", dir.display()))?
+                .to_string(),
+            raw["algo"].as_str().unwrap_or("?").to_string(),
+            raw["model"].as_str().unwrap_or("?").to_string(),
+        ),
+    };
+    let robot = Arc::new(load_robot(&robot_arg)?);
     let label = format!(
         "{} {} on {}",
-        config["algo"].as_str().unwrap_or("?").to_uppercase(),
-        config["model"].as_str().unwrap_or("?").to_uppercase(),
-        config["robot_name"].as_str().unwrap_or(robot_arg)
+        algo.to_uppercase(),
+        model.to_uppercase(),
+        robot.name()
     );
     let history = read_history(dir)?;
     let best = GaitFile::load(&dir.join("best_gait.json"))
         .with_context(|| format!("{}/best_gait.json", dir.display()))?;
-    let robot = Arc::new(load_robot(robot_arg)?);
-    let exp: ExperimentConfig = serde_json::from_value(
-        config
-            .get("experiment")
-            .with_context(|| format!("{}/config.json: field 'experiment' missing", dir.display()))?
-            .clone(),
-    )
-    .with_context(|| format!("{}/config.json: field 'experiment'", dir.display()))?;
     let written = [
         convergence_chart(
             &format!("Convergence: {label}"),
@@ -282,8 +282,8 @@ pub fn run(a: ReportArgs) -> Result<()> {
                 "evaluations (total)"
             ],
             &[vec![
-                config["algo"].as_str().unwrap_or("?").to_uppercase(),
-                config["model"].as_str().unwrap_or("?").to_uppercase(),
+                algo.to_uppercase(),
+                model.to_uppercase(),
                 format!("{best_fitness:.2}"),
                 evaluations_to_best(&history).to_string(),
                 history.last().map_or(0, |h| h.0).to_string(),

@@ -4,8 +4,7 @@
 //! beside the paper's (Tables 5, 6, 10, 11) and a verdict on each qualitative claim. Restartable:
 //! finished optimizations are reused, interrupted ones resumed.
 
-use super::evaluate::TrialStats;
-use super::optimize::{OptimizeArgs, optimize};
+use super::optimize::optimize;
 use super::report::{
     TABLE11, convergence_chart, evaluations_to_best, read_history, table6, table11_row,
 };
@@ -17,6 +16,7 @@ use optim::Algo;
 use report::markdown_table;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
+use study::TrialStats;
 
 /// `tfswalk reproduce` flags.
 #[derive(Args)]
@@ -149,38 +149,29 @@ fn run_study(
     if done {
         eprintln!("reproduce: {} already done, reusing it", run_dir.display());
     } else {
-        let args = OptimizeArgs {
+        let robot = study::walks::load_robot(s.robot)?;
+        let config = study::OptimizeConfig {
             robot: s.robot.into(),
-            model: s.model,
-            algo: s.algo,
+            walk: gait::WalkTemplate::paper(s.model),
+            optimizer: study::run::optimizer_for(s.algo, &robot),
             evals,
             runs,
             seed: a.seed,
             threads: a.threads,
             out: Some(run_dir.clone()),
-            resume: run_dir.join("checkpoint.json").exists(),
-            json: true,
-            init: None,
-            knee: gait::KneeVariant::Paper,
-            heading_gain: None,
-            ramp_steps: gait::PAPER_RAMP_STEPS,
             report_trials: trials,
-            protocol: Default::default(),
-            sigma0: 0.3,
-            select: 0,
-            select_trials: 20,
-            transfer_scale: None,
-            transfer_protocol: None,
+            ..Default::default()
         };
+        let resume = run_dir.join("checkpoint.json").exists();
         eprintln!(
             "reproduce: {} {} {} ({evals} evaluations of {runs} runs){}",
             s.robot,
             s.algo.name(),
             s.model.name(),
-            if args.resume { ", resuming" } else { "" }
+            if resume { ", resuming" } else { "" }
         );
         let stop = AtomicBool::new(false);
-        optimize(&args, &stop)?;
+        optimize(&config, resume, true, &stop)?;
     }
     // The optimization's report evaluated the best walk (evaluation.json); make it if missing.
     let eval_path = run_dir.join("evaluation.json");

@@ -17,10 +17,7 @@ pub fn default_gait(robot: &Robot) -> &str {
     }
 }
 
-/// Loads a robot by bundled name or description path, with the error naming it.
-pub fn load_robot(arg: &str) -> Result<Robot> {
-    Robot::load(arg).with_context(|| format!("robot '{arg}'"))
-}
+pub use study::walks::load_robot;
 
 /// Lists the bundled robots.
 pub fn list() -> Result<()> {

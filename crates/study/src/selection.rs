@@ -1,10 +1,10 @@
-//! The selection stage of `tfswalk optimize --select`: a 3-run evaluation is easily fooled by
+//! The selection stage (`tfswalk optimize --select`): a 3-run evaluation is easily fooled by
 //! lucky noise, so the last distinct best-so-far walks (and the CMA-ES mean) are re-evaluated over
 //! many trials with the same noise draws, and the steadiest is kept beside the paper's answer.
 
-use super::evaluate::TrialStats;
-use super::objective::Objective;
-use super::util::{param_columns, param_values, write_atomic};
+use crate::objective::Objective;
+use crate::stats::{TrialStats, param_columns, param_values};
+use crate::write_atomic;
 use anyhow::{Context, Result};
 use gait::GaitFile;
 use optim::{AnyOptimizer, RunState};
@@ -73,7 +73,7 @@ pub fn select(
         .context("the selection stage has no candidate (empty history)")?;
     let mut csv =
         String::from("candidate,trials,x_mean,x_sd,y_abs_mean,time_mean,falls,fitness_mean");
-    csv += &param_columns(objective.model);
+    csv += &param_columns(objective.walk.model);
     csv.push('\n');
     for c in &candidates {
         let s = &c.stats;

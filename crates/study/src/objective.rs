@@ -1,7 +1,7 @@
 //! The objective an optimization maximizes: eq. 9 under the run's protocol, optionally averaged
 //! with the walk's transferred form (`tfswalk optimize --transfer-scale`).
 
-use gait::{Model, Params};
+use gait::{Params, WalkTemplate};
 use sim::{Evaluator, ExperimentConfig, Robot};
 use std::sync::Arc;
 
@@ -12,14 +12,8 @@ use std::sync::Arc;
 pub struct Objective {
     /// Each leg: its evaluator and its amplitude scale.
     pub legs: Vec<(Evaluator, f64)>,
-    /// The walking model of the search.
-    pub model: Model,
-    /// The knee equation.
-    pub knee: gait::KneeVariant,
-    /// Heading hold of the walks evaluated (`None`: open-loop, the paper's).
-    pub heading: Option<gait::HeadingHold>,
-    /// Start-up ramp of the walks evaluated, in steps (the paper's 3).
-    pub ramp_steps: f64,
+    /// The walks searched: model, knee, heading hold, start-up ramp.
+    pub walk: WalkTemplate,
 }
 
 /// The transfer leg's seed is the run's seed mixed with this constant, so its noise differs.
@@ -33,20 +27,13 @@ impl Objective {
         exp: &ExperimentConfig,
         threads: usize,
         transfer: Option<(ExperimentConfig, f64)>,
-        model: Model,
-        knee: gait::KneeVariant,
+        walk: WalkTemplate,
     ) -> Objective {
         let mut legs = vec![(Evaluator::new(robot.clone(), exp.clone(), threads), 1.0)];
         if let Some((protocol, scale)) = transfer {
             legs.push((Evaluator::new(robot.clone(), protocol, threads), scale));
         }
-        Objective {
-            legs,
-            model,
-            knee,
-            heading: None,
-            ramp_steps: gait::PAPER_RAMP_STEPS,
-        }
+        Objective { legs, walk }
     }
 
     /// The transfer leg's protocol: `own` (a `--transfer-protocol` file's) if given, else the
@@ -61,18 +48,9 @@ impl Objective {
 
     /// The walk at point `x` of the search box, its amplitudes × `scale`.
     pub fn gait(&self, x: &[f64], scale: f64) -> gait::Gait {
-        gait::Gait {
-            knee: self.knee,
-            heading: self.heading,
-            startup: gait::StartUp {
-                ramp_steps: self.ramp_steps,
-                ..gait::StartUp::default()
-            },
-            ..gait::Gait::new(
-                self.model,
-                Params::from_vector(self.model, x).scale_amplitudes(scale),
-            )
-        }
+        let model = self.walk.model;
+        self.walk
+            .gait(Params::from_vector(model, x).scale_amplitudes(scale))
     }
 
     /// The noise seed of leg `leg`.
@@ -80,7 +58,8 @@ impl Objective {
         if leg == 0 { seed } else { seed ^ TRANSFER_SEED }
     }
 
-    /// The fitness of each point of `batch` (noise indices from `index`).
+    /// The fitness of each point of `batch`; candidate i draws its noise from index `index + i`
+    /// (the runner hands the evaluations spent so far).
     pub fn fitness(&self, batch: &[Vec<f64>], seed: u64, index: u64) -> Vec<f64> {
         let mut sum = vec![0.0; batch.len()];
         for (leg, (ev, scale)) in self.legs.iter().enumerate() {
@@ -132,8 +111,7 @@ mod tests {
                 exp,
                 1,
                 Some((t, 0.6)),
-                Model::Am,
-                Default::default(),
+                WalkTemplate::paper(gait::Model::Am),
             )
         };
         let o = with_transfer(&exp);

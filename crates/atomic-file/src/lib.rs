@@ -1,0 +1,66 @@
+//! The one atomic file write every tfswalk crate uses: the bytes go to a temporary file beside the
+//! target (same directory, so the same file system), are flushed to disk, and the temporary file is
+//! renamed over the target. A reader never sees a half-written file, and a kill leaves either the
+//! old file or the new one (plus, at worst, a `*.tmp` file that the next write replaces).
+//!
+//! ```
+//! let dir = std::env::temp_dir().join(format!("atomic-file-doc-{}", std::process::id()));
+//! std::fs::create_dir_all(&dir).unwrap();
+//! let path = dir.join("walk.json");
+//! atomic_file::write(&path, b"{}").unwrap();
+//! assert_eq!(std::fs::read(&path).unwrap(), b"{}");
+//! ```
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// The temporary file a write to `path` goes through: `<name>.<pid>-<n>.tmp` beside it, unique per
+/// process and call, so concurrent writers of one file never share a temporary file.
+fn temporary(path: &Path) -> PathBuf {
+    static COUNTER: AtomicU64 = AtomicU64::new(0);
+    let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    path.with_file_name(format!("{name}.{}-{n}.tmp", std::process::id()))
+}
+
+/// Writes `bytes` to `path` atomically. The error is the file system's; on error the temporary
+/// file is removed and `path` is untouched.
+pub fn write(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let tmp = temporary(path);
+    let result = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn a_failed_write_leaves_the_target_and_no_temporary_file() {
+        let dir = std::env::temp_dir().join(format!("atomic-file-test-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("x.txt");
+        super::write(&path, b"old").unwrap();
+        // A directory in the way of the rename: the write fails, the old file stays.
+        let blocked = dir.join("sub");
+        std::fs::create_dir_all(blocked.join("inner")).unwrap();
+        assert!(super::write(&blocked, b"new").is_err());
+        assert_eq!(std::fs::read(&path).unwrap(), b"old");
+        let left: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
+            .collect();
+        assert!(left.is_empty(), "{left:?}");
+    }
+}

@@ -1,0 +1,107 @@
+//! The walk template: everything about a walk but its parameter values — the model, the knee
+//! equation, heading hold and the start-up ramp. It travels as one value through an optimization's
+//! configuration, its objective, the gait files it writes and their provenance, so a new setting
+//! of the walk is added in one place.
+//!
+//! ```
+//! use gait::{Model, Params, WalkTemplate};
+//! let t: WalkTemplate = toml::from_str("model = \"am\"\nknee = \"smooth\"\nramp_steps = 6").unwrap();
+//! let g = t.gait(Params::from_vector(Model::Am, &[-0.5, 0.3, 0.3, 0.9, 0.4, 0.3, 0.4, 0.2, 0.2]));
+//! assert_eq!(g.startup.ramp_steps, 6.0);
+//! assert_eq!(g.knee, gait::KneeVariant::Smooth);
+//! ```
+
+use crate::file::GaitFile;
+use crate::model::{Model, Params};
+use crate::steer::HeadingHold;
+use crate::tfs::{Gait, KneeVariant, PAPER_RAMP_STEPS};
+use serde::{Deserialize, Serialize};
+
+fn paper_ramp() -> f64 {
+    PAPER_RAMP_STEPS
+}
+
+fn is_paper_ramp(steps: &f64) -> bool {
+    *steps == PAPER_RAMP_STEPS
+}
+
+fn is_paper_knee(k: &KneeVariant) -> bool {
+    *k == KneeVariant::Paper
+}
+
+/// A walk without its parameter values. Fields left out of a config are the paper's: the paper's
+/// knee, open loop, a 3-step ramp.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WalkTemplate {
+    /// The walking model (sm, am, cm or xm).
+    pub model: Model,
+    /// The knee equation.
+    #[serde(default, skip_serializing_if = "is_paper_knee")]
+    pub knee: KneeVariant,
+    /// Closed-loop heading hold; `None`: open loop, the paper's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub heading_hold: Option<HeadingHold>,
+    /// Steps (half-periods) of the start-up amplitude ramp (the paper's 3).
+    #[serde(default = "paper_ramp", skip_serializing_if = "is_paper_ramp")]
+    pub ramp_steps: f64,
+}
+
+impl WalkTemplate {
+    /// The paper's walk of `model`: paper knee, open loop, 3-step ramp.
+    pub fn paper(model: Model) -> WalkTemplate {
+        WalkTemplate {
+            model,
+            knee: KneeVariant::Paper,
+            heading_hold: None,
+            ramp_steps: PAPER_RAMP_STEPS,
+        }
+    }
+
+    /// Checks the ranges: a finite ramp ≥ 0 and a finite heading gain; the message names the field.
+    pub fn check(&self) -> Result<(), String> {
+        if !(self.ramp_steps.is_finite() && self.ramp_steps >= 0.0) {
+            return Err(format!(
+                "ramp_steps = {}: must be a number ≥ 0 (the paper's ramp is 3 steps)",
+                self.ramp_steps
+            ));
+        }
+        if let Some(h) = self.heading_hold
+            && !h.gain.is_finite()
+        {
+            return Err(format!(
+                "heading_hold.gain = {}: must be a number (stride change per radian of heading error)",
+                h.gain
+            ));
+        }
+        Ok(())
+    }
+
+    /// The walk to play with parameters `params`.
+    pub fn gait(&self, params: Params) -> Gait {
+        let mut g = Gait::new(self.model, params);
+        g.knee = self.knee;
+        g.heading = self.heading_hold;
+        g.startup.ramp_steps = self.ramp_steps;
+        g
+    }
+
+    /// A gait file of this walk with parameters `params` (nothing else set).
+    pub fn file(&self, params: Params) -> GaitFile {
+        let mut g = GaitFile::new(self.model, params);
+        g.knee = self.knee;
+        g.heading = self.heading_hold;
+        g.ramp_steps = self.ramp_steps;
+        g
+    }
+
+    /// The template of a gait file.
+    pub fn of(file: &GaitFile) -> WalkTemplate {
+        WalkTemplate {
+            model: file.model,
+            knee: file.knee,
+            heading_hold: file.heading,
+            ramp_steps: file.ramp_steps,
+        }
+    }
+}

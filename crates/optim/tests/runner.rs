@@ -1,0 +1,248 @@
+//! The runner as a user meets it: their own optimizer driven by it, points injected into any
+//! algorithm, stopping rules beside the budget, the evaluation counter handed to the objective,
+//! and the settings of every algorithm read from a serde config.
+
+use optim::{
+    Algo, Bounds, Observer, Optimizer, OptimizerConfig, RunError, RunState, Runner, StopReason,
+    StopRules,
+};
+use serde::{Deserialize, Serialize};
+use std::sync::atomic::AtomicBool;
+
+/// A user's own optimizer: compass search around the best point, step halving on failure.
+#[derive(Clone, Serialize, Deserialize)]
+struct LocalSearch {
+    bounds: Bounds,
+    center: Vec<f64>,
+    step: f64,
+    best: Option<(Vec<f64>, f64)>,
+    tick: u64,
+}
+
+impl Optimizer for LocalSearch {
+    fn ask(&mut self) -> Vec<Vec<f64>> {
+        // Compass search: one step either way along each axis.
+        self.tick += 1;
+        let mut out = Vec::new();
+        for d in 0..self.center.len() {
+            for sign in [-1.0, 1.0] {
+                let mut x = self.center.clone();
+                x[d] += sign * self.step;
+                out.push(self.bounds.clamp(&x));
+            }
+        }
+        out
+    }
+    fn tell(&mut self, points: &[Vec<f64>], fitness: &[f64]) {
+        let mut improved = false;
+        for (x, &f) in points.iter().zip(fitness) {
+            if self.best.as_ref().is_none_or(|b| f > b.1) {
+                self.best = Some((x.clone(), f));
+                self.center = x.clone();
+                improved = true;
+            }
+        }
+        if !improved {
+            self.step *= 0.5;
+        }
+    }
+    fn best(&self) -> Option<(&[f64], f64)> {
+        self.best.as_ref().map(|(x, f)| (x.as_slice(), *f))
+    }
+    fn bounds(&self) -> &Bounds {
+        &self.bounds
+    }
+}
+
+fn sphere(batch: &[Vec<f64>], _first: u64) -> Vec<f64> {
+    batch
+        .iter()
+        .map(|x| -x.iter().map(|v| (v - 1.0).powi(2)).sum::<f64>())
+        .collect()
+}
+
+/// Counts the hooks it sees.
+#[derive(Default)]
+struct Hooks {
+    init: usize,
+    generations: usize,
+    last: Option<StopReason>,
+}
+
+impl<O: ?Sized> Observer<O> for Hooks {
+    fn on_init(&mut self, _: &O, _: &RunState) -> Result<(), RunError> {
+        self.init += 1;
+        Ok(())
+    }
+    fn on_generation(
+        &mut self,
+        _: &O,
+        _: &RunState,
+        _: &[Vec<f64>],
+        _: &[f64],
+    ) -> Result<(), RunError> {
+        self.generations += 1;
+        Ok(())
+    }
+    fn on_final(&mut self, _: &O, _: &RunState, r: StopReason) -> Result<(), RunError> {
+        self.last = Some(r);
+        Ok(())
+    }
+}
+
+#[test]
+fn a_user_defined_optimizer_runs_with_observers_and_checkpoints() {
+    let mut opt = LocalSearch {
+        bounds: Bounds::cube(3, -5.0, 5.0),
+        center: vec![-3.0; 3],
+        step: 2.0,
+        best: None,
+        tick: 0,
+    };
+    let mut state = RunState::default();
+    let mut hooks = Hooks::default();
+    let dir = std::env::temp_dir().join(format!("optim-user-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut ck = optim::runner::CheckpointObserver {
+        path: dir.join("checkpoint.json"),
+        config: serde_json::json!({}),
+    };
+    let reason = Runner::new(400)
+        .run(
+            &mut opt,
+            &mut state,
+            sphere,
+            &mut [&mut hooks, &mut ck],
+            &AtomicBool::new(false),
+        )
+        .unwrap();
+    assert_eq!(reason, StopReason::Budget);
+    assert_eq!((hooks.init, hooks.generations), (1, 67));
+    assert_eq!(hooks.last, Some(StopReason::Budget));
+    assert_eq!(state.evaluations, 402);
+    let (_, f) = opt.best().unwrap();
+    assert!(f > -1e-6, "compass search reached {f}");
+    // Its checkpoint holds its own type and resumes.
+    let loaded: optim::Checkpoint<LocalSearch> =
+        optim::Checkpoint::load(&dir.join("checkpoint.json")).unwrap();
+    assert_eq!(loaded.state, state);
+    assert_eq!(loaded.optimizer.best, opt.best);
+}
+
+#[test]
+fn the_objective_gets_the_evaluation_counter_as_its_noise_index() {
+    let mut opt = OptimizerConfig::default_for(Algo::Pso).build(Bounds::cube(2, -1.0, 1.0), 3);
+    let mut firsts = Vec::new();
+    Runner::new(100)
+        .run(
+            &mut opt,
+            &mut RunState::default(),
+            |b, first| {
+                firsts.push(first);
+                sphere(b, first)
+            },
+            &mut [],
+            &AtomicBool::new(false),
+        )
+        .unwrap();
+    assert_eq!(firsts, [0, 20, 40, 60, 80]);
+}
+
+#[test]
+fn an_injected_point_is_evaluated_and_learned_by_every_algorithm() {
+    // The optimum (1, 1, 1) injected: each algorithm's best must be exactly it after one batch.
+    for algo in [Algo::Pso, Algo::Ga, Algo::Cmaes] {
+        let mut opt = OptimizerConfig::default_for(algo).build(Bounds::cube(3, -5.0, 5.0), 9);
+        let mut runner = Runner::new(1);
+        runner.inject(vec![1.0; 3]);
+        let mut seen = Vec::new();
+        runner
+            .run(
+                &mut opt,
+                &mut RunState::default(),
+                |b, first| {
+                    seen.extend_from_slice(b);
+                    sphere(b, first)
+                },
+                &mut [],
+                &AtomicBool::new(false),
+            )
+            .unwrap();
+        assert_eq!(seen[0], vec![1.0; 3], "{}", algo.name());
+        assert_eq!(
+            opt.best(),
+            Some((&[1.0, 1.0, 1.0][..], 0.0)),
+            "{}",
+            algo.name()
+        );
+        // And it shapes the next generation: CMA-ES's mean moves toward it, PSO's swarm holds
+        // it as a personal best, the GA keeps it in its population.
+        let next = opt.ask();
+        assert!(next.iter().all(|x| x.len() == 3));
+    }
+}
+
+#[test]
+fn stopping_rules_end_a_run_before_its_budget() {
+    let run = |rules: StopRules| {
+        let mut opt =
+            OptimizerConfig::default_for(Algo::Cmaes).build(Bounds::cube(2, -5.0, 5.0), 4);
+        let mut state = RunState::default();
+        let r = Runner::new(100_000)
+            .with_rules(rules)
+            .run(
+                &mut opt,
+                &mut state,
+                sphere,
+                &mut [],
+                &AtomicBool::new(false),
+            )
+            .unwrap();
+        (r, state)
+    };
+    let (r, s) = run(StopRules {
+        max_generations: Some(7),
+        ..Default::default()
+    });
+    assert_eq!((r, s.generations), (StopReason::MaxGenerations, 7));
+    let (r, s) = run(StopRules {
+        target_fitness: Some(-1e-6),
+        ..Default::default()
+    });
+    assert_eq!(r, StopReason::Target);
+    assert!(s.history.last().unwrap().best_fitness >= -1e-6);
+    assert!(s.evaluations < 100_000);
+    let (r, s) = run(StopRules {
+        stagnation: Some(20),
+        ..Default::default()
+    });
+    assert_eq!(r, StopReason::Stagnation);
+    assert_eq!(s.stagnant_generations(), 20);
+}
+
+#[test]
+fn optimizer_settings_come_from_a_serde_config_with_unknown_fields_refused() {
+    let c: OptimizerConfig = serde_json::from_str(r#"{"algo": "pso", "particles": 8}"#).unwrap();
+    match c {
+        OptimizerConfig::Pso(p) => {
+            assert_eq!(p.particles, 8);
+            assert_eq!(p.omega, optim::PsoConfig::table2().omega);
+        }
+        _ => panic!("{c:?}"),
+    }
+    let c: OptimizerConfig = toml::from_str("algo = \"ga\"\nmutation = 0.1").unwrap();
+    assert_eq!(c.algo(), Algo::Ga);
+    let e = serde_json::from_str::<OptimizerConfig>(r#"{"algo": "cmaes", "sigma": 0.3}"#)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("sigma"), "{e}");
+    let bad = OptimizerConfig::Cmaes(optim::CmaesConfig {
+        sigma0: -1.0,
+        ..Default::default()
+    });
+    assert!(bad.check().unwrap_err().contains("sigma0 = -1"));
+    // The same config builds the same optimizer: same first batch.
+    let a = c.build(Bounds::cube(2, 0.0, 1.0), 5).ask();
+    let b = c.build(Bounds::cube(2, 0.0, 1.0), 5).ask();
+    assert_eq!(a, b);
+}

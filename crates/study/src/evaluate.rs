@@ -1,0 +1,40 @@
+//! An evaluation: N independent noisy trials of one walk (the paper's Table 11 protocol).
+
+use crate::config::EvaluateConfig;
+use crate::stats::{DrawColumns, TrialStats, draw_columns};
+use crate::walks::{apply_transfer, load_gait, load_robot};
+use anyhow::Result;
+use sim::{Evaluator, RunResult, Trajectory};
+use std::sync::Arc;
+
+/// What an evaluation measured.
+pub struct Trials {
+    /// Each trial's outcome and trajectory.
+    pub results: Vec<(RunResult, Trajectory)>,
+    /// The robot's name.
+    pub robot: String,
+    /// Each trial's randomization draw (empty when randomization is off).
+    pub draws: Vec<DrawColumns>,
+    /// The statistics of the trials.
+    pub stats: TrialStats,
+}
+
+/// Runs the evaluation `config` describes. Trial r of seed s draws its noise from stream
+/// (s, 0, r), whatever the thread count.
+pub fn evaluate(config: &EvaluateConfig) -> Result<Trials> {
+    anyhow::ensure!(config.trials > 0, "--trials = 0: must be at least 1");
+    let robot = Arc::new(load_robot(&config.robot)?);
+    let mut file = load_gait(&config.gait)?;
+    apply_transfer(&mut file, config.scale, config.period, config.ramp_steps)?;
+    let gait = file.gait();
+    let ev = Evaluator::new(robot.clone(), config.protocol.resolve()?, config.threads);
+    let draws = draw_columns(&ev, config.seed, config.trials);
+    let results = ev.trials(&gait, config.trials, config.seed, 0);
+    let runs: Vec<RunResult> = results.iter().map(|r| r.0).collect();
+    Ok(Trials {
+        stats: TrialStats::of(&runs),
+        results,
+        robot: robot.name().to_string(),
+        draws,
+    })
+}

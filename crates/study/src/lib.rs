@@ -1,0 +1,62 @@
+//! The tfswalk study as a library: what an optimization and an evaluation *are*, independent of
+//! the command line, Python or a cluster that drive them.
+//!
+//! * [`config`] — [`OptimizeConfig`] and [`EvaluateConfig`], serde values with unknown fields
+//!   refused and errors naming the bad field's path.
+//! * [`protocol`] — the experiment protocol (a file, randomization, pushes).
+//! * [`space`] — search-space files (`--space FILE`).
+//! * [`objective`] — eq. 9 under the protocol, optionally averaged with the transfer leg.
+//! * [`selection`] — the selection stage after the budget.
+//! * [`stats`] — Table 11 statistics and the per-trial CSV.
+//! * [`run`] — an optimization run, its directory layout, resume rules and provenance.
+//! * [`evaluate`](mod@evaluate) — N independent trials of one walk.
+//! * [`walks`] — resolving GAIT and robot arguments, transfer adjustments.
+//!
+//! Optimize a Robonova-I walk in a few lines (a tiny budget here; the paper used 1500):
+//!
+//! ```no_run
+//! use study::{OptimizeConfig, optimize};
+//! use std::sync::atomic::AtomicBool;
+//!
+//! let config = OptimizeConfig {
+//!     evals: 40,
+//!     report_trials: 0,
+//!     out: Some("runs/doc-example".into()),
+//!     ..OptimizeConfig::default() // Robonova-I, AM walk, the paper's PSO, seed 1
+//! };
+//! let outcome = optimize(&config, false, &AtomicBool::new(false), &mut []).unwrap();
+//! println!("best fitness {} in {}", outcome.best_fitness, outcome.best_gait_file.display());
+//! ```
+
+pub mod config;
+pub mod evaluate;
+pub mod objective;
+pub mod protocol;
+pub mod run;
+pub mod selection;
+pub mod space;
+pub mod stats;
+pub mod walks;
+
+pub use config::{EvaluateConfig, OptimizeConfig, Selection, TransferLeg};
+pub use evaluate::{Trials, evaluate};
+pub use objective::Objective;
+pub use protocol::ProtocolSpec;
+pub use run::{Outcome, Study, optimize};
+pub use stats::TrialStats;
+
+use std::path::Path;
+
+/// Writes `text` to `path` atomically ([`atomic_file::write`]), the error naming the file.
+pub fn write_atomic(path: &Path, text: &str) -> anyhow::Result<()> {
+    atomic_file::write(path, text.as_bytes())
+        .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", path.display()))
+}
+
+/// The git commit the binary was built from (`-dirty` when tracked files differed), for
+/// provenance.
+pub fn commit() -> String {
+    option_env!("TFSWALK_COMMIT")
+        .unwrap_or("unknown")
+        .to_string()
+}

@@ -1,0 +1,67 @@
+//! Resolving the command line's names: a GAIT argument (a preset or a gait file), a robot (a
+//! bundled name or a description), and the transfer adjustments of `--scale`, `--period` and
+//! `--ramp-steps`.
+
+use anyhow::{Context, Result, bail};
+use gait::GaitFile;
+use sim::Robot;
+use std::path::Path;
+
+/// Resolves GAIT: a preset name (`paper:…`, `learned:…`) or a gait file path.
+pub fn load_gait(arg: &str) -> Result<GaitFile> {
+    if let Some(g) = gait::preset(arg) {
+        return Ok(g);
+    }
+    let path = Path::new(arg);
+    if !path.exists() {
+        let names = gait::preset_names();
+        bail!(
+            "gait '{arg}' is neither a file nor a preset (presets: {})",
+            names.join(", ")
+        );
+    }
+    GaitFile::load(path).with_context(|| format!("gait file {arg}"))
+}
+
+/// Loads a robot by bundled name or description path, with the error naming it.
+pub fn load_robot(arg: &str) -> Result<Robot> {
+    Robot::load(arg).with_context(|| format!("robot '{arg}'"))
+}
+
+/// Checks a ramp length (optimize, evaluate, export): a finite number ≥ 0.
+pub fn check_ramp_steps(steps: f64) -> Result<()> {
+    anyhow::ensure!(
+        steps.is_finite() && steps >= 0.0,
+        "--ramp-steps = {steps}: must be a number ≥ 0 (the paper's ramp is 3 steps)"
+    );
+    Ok(())
+}
+
+/// Applies the transfer adjustments `scale` (every amplitude ×), `period` (T override) and
+/// `ramp_steps` (start-up ramp override) to a walk.
+pub fn apply_transfer(
+    file: &mut GaitFile,
+    scale: Option<f64>,
+    period: Option<f64>,
+    ramp_steps: Option<f64>,
+) -> Result<()> {
+    if let Some(s) = scale {
+        anyhow::ensure!(
+            s.is_finite() && s >= 0.0,
+            "--scale = {s}: must be a number ≥ 0"
+        );
+        file.transfer.amplitude_scale = s;
+    }
+    if let Some(p) = period {
+        anyhow::ensure!(
+            p.is_finite() && p > 0.0,
+            "--period = {p}: must be a positive number of seconds"
+        );
+        file.transfer.period = Some(p);
+    }
+    if let Some(r) = ramp_steps {
+        check_ramp_steps(r)?;
+        file.ramp_steps = r;
+    }
+    Ok(())
+}

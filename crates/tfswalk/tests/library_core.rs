@@ -1,0 +1,250 @@
+//! The library core as a user meets it through the command line: the shipped walks evaluate to
+//! the same digits as before the study moved into its library crate (pinned below, measured with
+//! the binary built from commit ca2de43), a run's config.json reproduces the run bit for bit, a
+//! hand-written TOML config does the same as the flags, search-space files, and a start walk for
+//! PSO.
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn tfswalk(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_tfswalk"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn ok(args: &[&str]) -> String {
+    let o = tfswalk(args);
+    assert!(
+        o.status.success(),
+        "tfswalk {args:?} failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8(o.stdout).unwrap()
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("tfswalk-core-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn read(p: &Path) -> String {
+    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+/// `tfswalk evaluate --robot R --gait learned:R --trials 4 --seed 1 --json` before the move, and
+/// the Robonova-I's walk at 60 % under randomization (`--seed 2 --scale 0.6 --randomize`).
+const PINNED: [(&str, &str); 5] = [
+    (
+        "robonova",
+        r#"{"trials":4,"x_mean":8.099986173379072,"x_sd":0.02921869666016914,"y_abs_mean":0.4412337839726102,"y_abs_sd":0.29699857079410796,"time_mean":20.0,"time_sd":0.0,"falls":0,"fitness_mean":9.65875238940646}"#,
+    ),
+    (
+        "nao",
+        r#"{"trials":4,"x_mean":13.649721180251676,"x_sd":0.23072665068629217,"y_abs_mean":0.8215364962074616,"y_abs_sd":0.17269569676747282,"time_mean":20.0,"time_sd":0.0,"falls":0,"fitness_mean":14.828184684044215}"#,
+    ),
+    (
+        "t1",
+        r#"{"trials":4,"x_mean":9.290493090432994,"x_sd":3.1801587334580055,"y_abs_mean":1.0424507652703687,"y_abs_sd":0.8550379723625071,"time_mean":17.025,"time_sd":5.95,"falls":1,"fitness_mean":-2.5494576748373747}"#,
+    ),
+    (
+        "k1",
+        r#"{"trials":4,"x_mean":12.793892364901957,"x_sd":0.17618197590497736,"y_abs_mean":1.3587794129762791,"y_abs_sd":1.0262526553379052,"time_mean":20.0,"time_sd":0.0,"falls":0,"fitness_mean":13.43511295192568}"#,
+    ),
+    (
+        "robonova-60",
+        r#"{"trials":4,"x_mean":4.4913968998593,"x_sd":0.5065508831921002,"y_abs_mean":1.217927667977356,"y_abs_sd":1.015083178250822,"time_mean":20.0,"time_sd":0.0,"falls":0,"fitness_mean":5.273469231881943}"#,
+    ),
+];
+
+#[test]
+fn the_learned_walks_evaluate_to_the_pinned_digits() {
+    for (name, want) in PINNED {
+        let (robot, extra): (&str, &[&str]) = match name {
+            "robonova-60" => (
+                "robonova",
+                &["--seed", "2", "--scale", "0.6", "--randomize"],
+            ),
+            r => (r, &["--seed", "1"]),
+        };
+        let gait = format!("learned:{robot}");
+        let mut args = vec![
+            "evaluate", "--robot", robot, "--gait", &gait, "--trials", "4", "--json",
+        ];
+        args.extend_from_slice(extra);
+        let got = ok(&args);
+        assert_eq!(got.trim(), want, "{name}");
+    }
+}
+
+const TINY: [&str; 12] = [
+    "--evals",
+    "20",
+    "--runs",
+    "1",
+    "--report-trials",
+    "0",
+    "--seed",
+    "3",
+    "--algo",
+    "cmaes",
+    "--model",
+    "am",
+];
+
+#[test]
+fn a_runs_config_json_reproduces_it_bit_for_bit_and_so_does_a_toml_config() {
+    let dir = tmp("roundtrip");
+    let first = dir.join("flags");
+    let mut args = vec![
+        "optimize",
+        "--out",
+        first.to_str().unwrap(),
+        "--ramp-steps",
+        "4",
+    ];
+    args.extend_from_slice(&TINY);
+    args.extend_from_slice(&["--no-push", "--select", "2", "--select-trials", "2"]);
+    ok(&args);
+    let again = dir.join("again");
+    ok(&[
+        "optimize",
+        "--config",
+        first.join("config.json").to_str().unwrap(),
+        "--out",
+        again.to_str().unwrap(),
+    ]);
+    for f in ["history.csv", "selection.csv"] {
+        assert_eq!(read(&first.join(f)), read(&again.join(f)), "{f}");
+    }
+    let params = |d: &Path| {
+        let g: serde_json::Value =
+            serde_json::from_str(&read(&d.join("selected_gait.json"))).unwrap();
+        g["parameters"].clone()
+    };
+    assert_eq!(params(&first), params(&again));
+
+    // The same run written by hand as TOML.
+    let toml = dir.join("run.toml");
+    std::fs::write(
+        &toml,
+        "robot = \"robonova\"\nevals = 20\nruns = 1\nseed = 3\nreport_trials = 0\n\
+         [walk]\nmodel = \"am\"\nramp_steps = 4\n[optimizer]\nalgo = \"cmaes\"\n\
+         [protocol]\nno_push = true\n[selection]\ncandidates = 2\ntrials = 2\n",
+    )
+    .unwrap();
+    let by_hand = dir.join("toml");
+    ok(&[
+        "optimize",
+        "--config",
+        toml.to_str().unwrap(),
+        "--out",
+        by_hand.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        read(&first.join("history.csv")),
+        read(&by_hand.join("history.csv"))
+    );
+
+    // A config file with a misspelt field: one line naming the file and the field's path.
+    std::fs::write(&toml, "[walk]\nmodel = \"am\"\nkne = \"smooth\"\n").unwrap();
+    let o = tfswalk(&["optimize", "--config", toml.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && !err.contains("panicked"), "{err}");
+    assert!(
+        err.contains("run.toml") && err.contains("walk") && err.contains("kne"),
+        "{err}"
+    );
+    // Flags that describe the run cannot be mixed with --config.
+    let o = tfswalk(&[
+        "optimize",
+        "--config",
+        toml.to_str().unwrap(),
+        "--evals",
+        "5",
+    ]);
+    assert!(!o.status.success());
+}
+
+#[test]
+fn a_search_space_file_bounds_the_search_and_bad_ones_are_named() {
+    let dir = tmp("space");
+    let space = dir.join("slow.toml");
+    std::fs::write(&space, "T = [0.5, 0.6]\n").unwrap();
+    let run = dir.join("run");
+    let mut args = vec![
+        "optimize",
+        "--space",
+        space.to_str().unwrap(),
+        "--out",
+        run.to_str().unwrap(),
+    ];
+    args.extend_from_slice(&TINY);
+    ok(&args);
+    let history = read(&run.join("history.csv"));
+    let header: Vec<&str> = history.lines().next().unwrap().split(',').collect();
+    let t = header.iter().position(|h| *h == "T").unwrap();
+    for row in history.lines().skip(1) {
+        let v: f64 = row.split(',').nth(t).unwrap().parse().unwrap();
+        assert!((0.5..=0.6).contains(&v), "{row}");
+    }
+    let protocol: serde_json::Value =
+        serde_json::from_str(&read(&run.join("protocol.json"))).unwrap();
+    assert_eq!(protocol["search_space"]["name"], "slow");
+    std::fs::write(&space, "T = [0.6, 0.5]\n").unwrap();
+    let o = tfswalk(&[
+        "optimize",
+        "--space",
+        space.to_str().unwrap(),
+        "--out",
+        dir.join("x").to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("slow.toml") && err.contains("'T'"),
+        "{err}"
+    );
+}
+
+#[test]
+fn pso_evaluates_a_start_walk_first() {
+    let dir = tmp("pso-init");
+    let run = dir.join("run");
+    ok(&[
+        "optimize",
+        "--algo",
+        "pso",
+        "--model",
+        "am",
+        "--evals",
+        "20",
+        "--runs",
+        "1",
+        "--report-trials",
+        "0",
+        "--init",
+        "learned:robonova",
+        "--knee",
+        "smooth",
+        "--ramp-steps",
+        "6",
+        "--out",
+        run.to_str().unwrap(),
+    ]);
+    let best: serde_json::Value = serde_json::from_str(&read(&run.join("best_gait.json"))).unwrap();
+    let learned: serde_json::Value = serde_json::from_str(&read(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/robonova/learned.json"),
+    ))
+    .unwrap();
+    // One generation of 19 random particles beside it finds no walk as good as the learned one:
+    // the best after it is the injected start walk, parameter for parameter.
+    assert_eq!(best["parameters"], learned["parameters"]);
+    assert!(
+        best["provenance"]["command"]
+            .as_str()
+            .unwrap()
+            .contains("--init learned:robonova")
+    );
+}
