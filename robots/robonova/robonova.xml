@@ -23,7 +23,7 @@
   - joint ranges: within the servo's travel, units 10..190 = 100 ± 90° around the model's zero (the
     export table robots/robonova/servos.toml maps unit 100 to the model's zero: straight legs, arms
     hanging), intersected with the mechanical limits; so the knee bends at most 90° (1.5708 rad), as
-    the real robot's does. (Before session 3 the knee allowed 2.3 rad and the hip pitch 1.9 rad, and
+    the real robot's does. (Before 2026-12-13's servo-travel ranges the knee allowed 2.3 rad and the hip pitch 1.9 rad, and
     the learned walks used knee angles the real servo cannot reach.) ........ ROBOTS.md
   - soles: rubber on a hard floor, sliding friction 0.9, torsional 0.005, rolling 0.0001 (typical
     rubber-on-wood/linoleum values).

@@ -29,6 +29,14 @@
 //! * the **right** side follows its left twin shifted by half a period: f_right(t) = f_left(t + T/2).
 //!
 //! A robot maps these onto its own joints with one sign per joint (see the `sim` crate's robot files).
+//!
+//! ```
+//! // The paper's best Robonova-I CM walk (Table 6), sampled at t = 2 s.
+//! let walk = gait::preset("paper:robonova-cm-pso").unwrap().gait();
+//! let targets = walk.targets(2.0);
+//! assert_eq!(targets.len(), gait::NUM_GAIT_JOINTS);
+//! assert!(targets.iter().all(|q| q.is_finite()));
+//! ```
 
 pub mod file;
 pub mod model;

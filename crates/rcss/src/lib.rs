@@ -8,6 +8,13 @@
 //!   (re-placing a robot between trials).
 //! * [`server`] — starting a server on loopback in its own directory and stopping it.
 //! * [`trial`] — the Table 11 protocol inside the server.
+//!
+//! ```
+//! // A perception as the server sends it: S-expressions, any field order.
+//! let msgs = rcss::sexp::parse_all("(time (now 12.5))(GS (t 0.0) (pm BeforeKickOff))").unwrap();
+//! assert_eq!(msgs[0].head(), Some("time"));
+//! assert_eq!(msgs[0].child("now").and_then(|n| n.value()), Some("12.5"));
+//! ```
 
 pub mod client;
 pub mod frame;

@@ -11,8 +11,9 @@ use std::process::{Child, Command, Stdio};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-/// Where the `rcssservermj` program is: `$TFSWALK_VENV/bin`, `./.venv/bin`, this checkout's
-/// `.venv/bin` (where `scripts/setup-rcss.sh` installs it), else the PATH.
+/// Where the `rcssservermj` program is: `bin/` of the venvs of [`sim::robot::venv_candidates`]
+/// (`$TFSWALK_VENV`, the nearest `.venv` above the current directory, then above the program),
+/// else the PATH.
 pub fn find_server() -> Result<PathBuf, RcssError> {
     for v in &sim::robot::venv_candidates() {
         let p = v.join("bin/rcssservermj");

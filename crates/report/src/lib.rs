@@ -4,6 +4,11 @@
 //! * [`plot`] — one chart type ([`plot::Chart`]: titled, labelled axes with units, a legend, line
 //!   or point series) rendered to both formats.
 //! * [`table`] — Markdown tables.
+//!
+//! ```
+//! let md = report::markdown_table(&["walk", "x (m)"], &[vec!["learned:t1".into(), "11.04".into()]]);
+//! assert!(md.contains("| learned:t1 | 11.04 |"));
+//! ```
 
 pub mod plot;
 pub mod table;

@@ -8,6 +8,16 @@
 //! * [`experiment`] — one run of the paper's protocol and its fitness (eq. 9), and one evaluation.
 //! * [`batch`] — parallel batch evaluation over all cores, bit-identical for any thread count.
 //! * [`stand`] — holding the initial posture (the `stand` command).
+//!
+//! ```
+//! use std::sync::Arc;
+//! // Three noisy 20 s trials of the learned Robonova-I walk, on every core.
+//! let robot = Arc::new(sim::Robot::load("robonova").unwrap());
+//! let walk = gait::preset("learned:robonova").unwrap().gait();
+//! let ev = sim::Evaluator::new(robot, sim::ExperimentConfig::default(), 0);
+//! let trials = ev.trials(&walk, 3, 1, 0);
+//! assert!(trials.iter().all(|(r, _)| !r.fell && r.x > 5.0));
+//! ```
 
 pub mod batch;
 pub mod bench;

@@ -275,8 +275,8 @@ const LEAGUE_WORLD_OPTION: &str = r#"<option timestep="0.005" density="1.2" visc
 const LEAGUE_FLOOR: &str = r#"<geom name="pitch" type="plane" size="32 24 40"/>"#;
 
 /// The `rcsssmj` package's robot folder: `$TFSWALK_RCSSSMJ` if set (the folder holding `T1/`,
-/// `K1/`), else the `rcsssmj/resources/robots` folder of the venv `$TFSWALK_VENV`, of `./.venv`
-/// or of this checkout's `.venv` (where `scripts/setup-rcss.sh` installs it).
+/// `K1/`), else the `rcsssmj/resources/robots` folder of the first venv of [`venv_candidates`]
+/// that has it.
 pub fn league_robots_dir() -> Result<PathBuf, String> {
     if let Ok(dir) = std::env::var("TFSWALK_RCSSSMJ") {
         return Ok(PathBuf::from(dir));
@@ -304,15 +304,37 @@ pub fn league_robots_dir() -> Result<PathBuf, String> {
     ))
 }
 
-/// The venvs where the league package may be installed, in order: `$TFSWALK_VENV`, `./.venv`, this
-/// checkout's `.venv`.
+/// The venvs where the league package may be installed, in this order: `$TFSWALK_VENV`; a `.venv`
+/// folder in the current directory or the nearest of its parents that has one (a checkout where
+/// `scripts/setup-rcss.sh` installed it, from anywhere inside it); a `.venv` beside the running
+/// program or in the nearest of its parents (a binary built in a checkout's `target/`). Nothing is
+/// baked in at build time.
 pub fn venv_candidates() -> Vec<PathBuf> {
     let mut venvs: Vec<PathBuf> = Vec::new();
     if let Ok(v) = std::env::var("TFSWALK_VENV") {
         venvs.push(v.into());
     }
-    venvs.push(".venv".into());
-    venvs.push(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../.venv"));
+    let nearest = |start: Option<PathBuf>| {
+        start.and_then(|dir| {
+            dir.ancestors()
+                .map(|d| d.join(".venv"))
+                .find(|v| v.is_dir())
+        })
+    };
+    let here = nearest(std::env::current_dir().ok());
+    let exe = nearest(
+        std::env::current_exe()
+            .ok()
+            .and_then(|e| e.parent().map(Path::to_path_buf)),
+    );
+    for v in [here, exe].into_iter().flatten() {
+        if !venvs.contains(&v) {
+            venvs.push(v);
+        }
+    }
+    if venvs.is_empty() {
+        venvs.push(".venv".into());
+    }
     venvs
 }
 

@@ -14,14 +14,16 @@
 //!
 //! Optimize a Robonova-I walk in a few lines (a tiny budget here; the paper used 1500):
 //!
-//! ```no_run
+//! ```
 //! use study::{OptimizeConfig, optimize};
 //! use std::sync::atomic::AtomicBool;
 //!
+//! let dir = std::env::temp_dir().join(format!("study-doc-{}", std::process::id()));
 //! let config = OptimizeConfig {
 //!     evals: 40,
+//!     runs: 1,
 //!     report_trials: 0,
-//!     out: Some("runs/doc-example".into()),
+//!     out: Some(dir),
 //!     ..OptimizeConfig::default() // Robonova-I, AM walk, the paper's PSO, seed 1
 //! };
 //! let outcome = optimize(&config, false, &AtomicBool::new(false), &mut []).unwrap();

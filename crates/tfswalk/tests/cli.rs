@@ -471,10 +471,10 @@ fn heading_hold_from_optimize_to_evaluate_and_export() {
     let config = read_json(&dir.join("config.json"));
     assert_eq!(config["walk"]["heading_hold"]["gain"], 1.5);
 
-    // The open-loop XM walk of session 6 (learned:nao until heading hold).
+    // The open-loop XM walk of 2026-12-13 (learned:nao until heading hold).
     let open_walk = concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/../../robots/nao/xm-round3.json"
+        "/../../experiments/nao/xm-round3.json"
     );
     let mut nao = read_json(Path::new(open_walk));
     nao["heading_hold"] = serde_json::json!({"gain": 1.0});
@@ -596,7 +596,7 @@ fn ramp_steps_from_optimize_to_export() {
 
     fails(
         &["evaluate", "--gait", best, "--ramp-steps=-1"],
-        "--ramp-steps must be ≥ 0",
+        "--ramp-steps = -1: must be a number ≥ 0",
     );
     fails(
         &[
@@ -606,7 +606,7 @@ fn ramp_steps_from_optimize_to_export() {
             "--out",
             tmp("ramp-nan").to_str().unwrap(),
         ],
-        "--ramp-steps must be ≥ 0",
+        "--ramp-steps = NaN: must be a number ≥ 0",
     );
 }
 
@@ -869,7 +869,7 @@ fn a_protocol_file_sets_the_experiment_and_a_bad_one_names_its_field() {
             "--protocol",
             bad.to_str().unwrap(),
         ],
-        "line 2: unknown field `push_rat`",
+        "line 2: field 'noise.push_rat': unknown field `push_rat`",
     );
     fails(
         &[

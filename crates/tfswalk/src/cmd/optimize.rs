@@ -163,6 +163,10 @@ impl OptimizeArgs {
             "--heading-gain must be a number (stride change per radian of heading error)"
         );
         anyhow::ensure!(
+            self.transfer_scale.is_none_or(|t| t > 0.0 && t.is_finite()),
+            "--transfer-scale must be a positive number (the paper's transfer used 0.6)"
+        );
+        anyhow::ensure!(
             self.transfer_protocol.is_none() || self.transfer_scale.is_some(),
             "--transfer-protocol is the transfer leg's protocol: it needs --transfer-scale"
         );
