@@ -8,9 +8,9 @@ use crate::client::{AgentClient, JointCommand, MonitorClient};
 use crate::perception::Perception;
 use gait::Gait;
 use rand_chacha::ChaCha8Rng;
-use sim::experiment::{ExperimentConfig, RunResult, Trajectory, noisy_targets, settle_drift};
+use sim::episode::{Plant, Sensed};
+use sim::experiment::{ExperimentConfig, RunResult, Trajectory};
 use sim::mujoco_rs::prelude::{MjData, MjModel};
-use sim::noise::uniform;
 use sim::robot::{LEAGUE_PREFIX, Robot};
 use std::time::Duration;
 
@@ -159,104 +159,21 @@ impl<'r> Session<'r> {
     }
 
     /// Runs one trial of `gait` with noise from `rng` (pose and heading jitter, actuator noise),
-    /// logging the torso and joints when `log` is given.
+    /// logging the torso and joints when `log` is given: the walk task of
+    /// [`sim::episode::run_episode`] with this session as its plant.
     pub fn run_trial(
         &mut self,
         gait: &Gait,
         cfg: &ExperimentConfig,
         rng: &mut ChaCha8Rng,
-        mut log: Option<&mut Trajectory>,
+        log: Option<&mut Trajectory>,
     ) -> Result<RunResult, RcssError> {
         let robot = self.robot;
-        let noise = &cfg.noise;
-        let jx = uniform(rng, [-noise.pose_xy, noise.pose_xy]);
-        let jy = uniform(rng, [-noise.pose_xy, noise.pose_xy]);
-        let yaw = uniform(rng, [-noise.yaw_deg, noise.yaw_deg]);
-        let place = [
-            self.setup.start[0] + jx,
-            self.setup.start[1] + jy,
-            robot.spec.spawn_height,
-        ];
-        let nu = robot.actuated.len();
-        let rest_gait = robot.rest_gait();
-        let mut targets = vec![0.0; nu];
-        robot.model_targets(&rest_gait, &mut targets);
-        // Park the ball off the lane, then re-place the robot through the monitor, holding the
-        // rest pose until it is there.
-        self.monitor.place_ball(self.setup.ball)?;
-        self.monitor
-            .place_agent("Left", self.setup.unum, place, yaw)?;
-        let mut placed = false;
-        for _ in 0..100 {
-            self.cycle(&targets)?;
-            let (p, _) = self.torso()?;
-            if (p[0] - place[0]).abs() < 0.02
-                && (p[1] - place[1]).abs() < 0.02
-                && (p[2] - place[2]).abs() < 0.05
-            {
-                placed = true;
-                break;
-            }
-        }
-        if !placed {
-            return Err(RcssError::Server(format!(
-                "the monitor did not re-place player {} within 2 s",
-                self.setup.unum
-            )));
-        }
-        let shift = robot.posture_shift(&mut self.scratch, &gait.initial_posture());
-        let mut gait = *gait;
-        gait.startup.settle_s = cfg.settle_s;
-        gait.startup.move_s = gait.startup.move_s.min(cfg.settle_s);
-        let settle_ticks = (cfg.settle_s / CYCLE).round() as usize;
-        let walk_ticks = (cfg.walk_s / CYCLE).round() as usize;
-        let (start, _) = self.torso()?;
-        let (mut x0, mut y0) = (start[0], start[1]);
-        let mut result = RunResult::empty();
-        let fall = robot.spec.fall;
-        let mut heading = gait::HeadingFilter::of(&gait);
-        for tick in 0..settle_ticks + walk_ticks {
-            let t = tick as f64 * CYCLE;
-            let walking = tick >= settle_ticks;
-            if tick == settle_ticks {
-                let (p, _) = self.torso()?;
-                (x0, y0) = (p[0], p[1]);
-                let moved = [x0 - start[0], y0 - start[1]];
-                if settle_drift(moved, shift, yaw.to_radians()) > cfg.posture_drift {
-                    result.unstable = true;
-                    break;
-                }
-            }
-            let mut cmd = gait.command(&rest_gait, t);
-            if walking && let Some(h) = heading.as_mut() {
-                let (_, q) = self.torso()?;
-                h.apply(&gait, gait::steer::yaw_of(q), CYCLE, &mut cmd);
-            }
-            noisy_targets(robot, &cmd, None, noise.actuator_sd, rng, &mut targets);
-            self.cycle(&targets)?;
-            let (p, q) = self.torso()?;
-            if let Some(log) = log.as_deref_mut() {
-                log.t.push(t + CYCLE);
-                log.torso.push([p[0], p[1], p[2], q[0], q[1], q[2], q[3]]);
-                log.joints.push(self.gait_angles());
-            }
-            let fallen = fall.fallen(p[2], up_z(q));
-            let walked = (tick + 1).saturating_sub(settle_ticks) as f64 * CYCLE;
-            if result.after_tick(fallen, walking, walked) {
-                break;
-            }
-        }
-        if !result.unstable {
-            let (p, _) = self.torso()?;
-            result.x = p[0] - x0;
-            result.y = p[1] - y0;
-        }
-        result.score(cfg);
-        Ok(result)
+        sim::episode::run_episode(self, robot, gait, cfg, rng, log)
     }
 
     /// The gait joints' angles (rad, gait conventions) from the last perception's joint sensors.
-    fn gait_angles(&self) -> [f64; gait::NUM_GAIT_JOINTS] {
+    fn joint_angles(&self) -> [f64; gait::NUM_GAIT_JOINTS] {
         std::array::from_fn(|j| {
             let link = self.robot.gait_map[j];
             let a = &self.robot.actuated[link.index];
@@ -279,6 +196,79 @@ impl<'r> Session<'r> {
     /// Disconnects without crashing the server (right after a perception, unanswered).
     pub fn close(self) {
         self.agent.close();
+    }
+}
+
+/// The league server as the walk task's plant: the server's physics at its 20 ms cycle, the robot
+/// re-placed through the monitor, no pushes and no domain randomization (the server has neither).
+impl Plant for Session<'_> {
+    type Error = RcssError;
+
+    fn period(&self) -> f64 {
+        CYCLE
+    }
+
+    fn posture_shift(&mut self, posture: &gait::JointTargets) -> [f64; 2] {
+        self.robot.posture_shift(&mut self.scratch, posture)
+    }
+
+    /// Parks the ball off the lane, re-places the robot through the monitor and holds the rest
+    /// pose until it is there.
+    fn place(&mut self, dx: f64, dy: f64, yaw_deg: f64) -> Result<[f64; 3], RcssError> {
+        let robot = self.robot;
+        let place = [
+            self.setup.start[0] + dx,
+            self.setup.start[1] + dy,
+            robot.spec.spawn_height,
+        ];
+        let mut targets = vec![0.0; robot.actuated.len()];
+        robot.model_targets(&robot.rest_gait(), &mut targets);
+        self.monitor.place_ball(self.setup.ball)?;
+        self.monitor
+            .place_agent("Left", self.setup.unum, place, yaw_deg)?;
+        for _ in 0..100 {
+            self.cycle(&targets)?;
+            let (p, _) = self.torso()?;
+            if (p[0] - place[0]).abs() < 0.02
+                && (p[1] - place[1]).abs() < 0.02
+                && (p[2] - place[2]).abs() < 0.05
+            {
+                return Ok(p);
+            }
+        }
+        Err(RcssError::Server(format!(
+            "the monitor did not re-place player {} within 2 s",
+            self.setup.unum
+        )))
+    }
+
+    fn torso(&self) -> Result<([f64; 3], [f64; 4]), RcssError> {
+        Session::torso(self)
+    }
+
+    fn offsets(&self) -> Option<&[f64]> {
+        None
+    }
+
+    fn actuate(
+        &mut self,
+        targets: &[f64],
+        _walking: bool,
+        _rng: &mut ChaCha8Rng,
+        _ctrl_log: Option<&mut Vec<Vec<f64>>>,
+    ) -> Result<Sensed, RcssError> {
+        self.cycle(targets)?;
+        let (pos, quat) = self.torso()?;
+        Ok(Sensed {
+            pos,
+            quat,
+            up: up_z(quat),
+            diverged: false,
+        })
+    }
+
+    fn gait_angles(&self) -> [f64; gait::NUM_GAIT_JOINTS] {
+        self.joint_angles()
     }
 }
 

@@ -5,7 +5,10 @@
 //! * [`servo`] — actuation models: hobby position servos (speed limit, deadband) and SimSpark's
 //!   velocity loop.
 //! * [`noise`] — seeded per-candidate, per-run noise streams and domain randomization.
-//! * [`experiment`] — one run of the paper's protocol and its fitness (eq. 9), and one evaluation.
+//! * [`experiment`] — the paper's protocol settings, a run's outcome and its fitness (eq. 9).
+//! * [`episode`] — the one walk task (settle, ramp, heading hold, fall rule, eq. 9) over a [`episode::Plant`].
+//! * [`plant`] — the in-process MuJoCo plant (servo model, latency, backlash, pushes).
+//! * [`randomization`] — a run's domain-randomization draw.
 //! * [`batch`] — parallel batch evaluation over all cores, bit-identical for any thread count.
 //! * [`stand`] — holding the initial posture (the `stand` command).
 //!
@@ -21,8 +24,11 @@
 
 pub mod batch;
 pub mod bench;
+pub mod episode;
 pub mod experiment;
 pub mod noise;
+pub mod plant;
+pub mod randomization;
 pub mod robot;
 pub mod servo;
 pub mod stand;

@@ -1,0 +1,179 @@
+//! The walk task of SPEC.md §3, once, over any plant: place the robot with pose and heading jitter,
+//! settle into the gait's initial posture (P2 when the posture is not held), walk with the start-up
+//! ramp and, when the walk has it, heading hold from the torso's measured yaw, with actuator noise
+//! on every target; stop when the robot's fall rule fires (P1) or the simulation diverges (a fall);
+//! score eq. 9 with its punishments (P3 for staying in place).
+//!
+//! A [`Plant`] is what the walk is played on: the in-process MuJoCo simulation
+//! ([`crate::plant::MujocoPlant`]: servo model, latency, backlash, pushes, domain randomization) or
+//! the league server (`rcss::Session`). Both draw the same noise in the same order from a run's
+//! stream, so a walk meets the same jitter and actuator noise in both.
+
+use crate::experiment::{ExperimentConfig, RunResult, Trajectory};
+use crate::noise::uniform;
+use crate::robot::Robot;
+use gait::{Gait, JointTargets, NUM_GAIT_JOINTS};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+
+/// What a plant reports after one control period.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sensed {
+    /// Torso position (m).
+    pub pos: [f64; 3],
+    /// Torso orientation quaternion (w, x, y, z).
+    pub quat: [f64; 4],
+    /// The z component of the torso's up axis (1 upright, 0 lying).
+    pub up: f64,
+    /// The simulation diverged (NaN/Inf state or a bad acceleration): scored as a fall.
+    pub diverged: bool,
+}
+
+/// Something a walk can be played on, one control period at a time.
+pub trait Plant {
+    /// What can go wrong talking to it (`Infallible` in process).
+    type Error;
+    /// The control period (s).
+    fn period(&self) -> f64;
+    /// The horizontal torso shift (robot frame, m) that holding `posture` causes over the planted
+    /// feet: the settling check's allowance.
+    fn posture_shift(&mut self, posture: &JointTargets) -> [f64; 2];
+    /// Puts the robot at its start, moved by (`dx`, `dy`) m and turned by `yaw_deg` degrees, in its
+    /// rest pose; returns the torso's position there.
+    fn place(&mut self, dx: f64, dy: f64, yaw_deg: f64) -> Result<[f64; 3], Self::Error>;
+    /// The torso's position and orientation quaternion now.
+    fn torso(&self) -> Result<([f64; 3], [f64; 4]), Self::Error>;
+    /// Per-actuator calibration offsets added to every target (domain randomization), if any.
+    fn offsets(&self) -> Option<&[f64]>;
+    /// Applies one period's actuator targets (rad, in the robot's actuator order) and advances one
+    /// period. `walking` is false while settling; `rng` is the run's stream (a plant that pushes
+    /// draws its pushes from it); `ctrl_log`, when given, receives the controls applied.
+    fn actuate(
+        &mut self,
+        targets: &[f64],
+        walking: bool,
+        rng: &mut ChaCha8Rng,
+        ctrl_log: Option<&mut Vec<Vec<f64>>>,
+    ) -> Result<Sensed, Self::Error>;
+    /// The gait joints' measured angles (rad, gait conventions), for the trajectory log.
+    fn gait_angles(&self) -> [f64; NUM_GAIT_JOINTS];
+}
+
+/// How far (m) the torso's settling displacement `moved` (world frame) is from the shift the
+/// posture causes (`shift`, robot frame, rotated by the heading `yaw`, rad).
+pub fn settle_drift(moved: [f64; 2], shift: [f64; 2], yaw: f64) -> f64 {
+    let (s, c) = yaw.sin_cos();
+    let expect = [c * shift[0] - s * shift[1], s * shift[0] + c * shift[1]];
+    (moved[0] - expect[0]).hypot(moved[1] - expect[1])
+}
+
+/// One control tick's actuator targets: the gait command `cmd` mapped to the model (the other
+/// joints at rest), plus each joint's calibration offset (`offsets`, from domain randomization)
+/// and Gaussian actuator noise of standard deviation `actuator_sd` (drawn from `rng` in actuator
+/// order, none when it is 0), clamped to each actuator's range. The in-process evaluator and the
+/// league trial both build their targets here, so a walk meets the same noise in both.
+pub fn noisy_targets(
+    robot: &Robot,
+    cmd: &gait::JointTargets,
+    offsets: Option<&[f64]>,
+    actuator_sd: f64,
+    rng: &mut ChaCha8Rng,
+    targets: &mut [f64],
+) {
+    robot.model_targets(cmd, targets);
+    let noise = (actuator_sd > 0.0).then(|| Normal::new(0.0, actuator_sd).expect("finite sd"));
+    for (i, a) in robot.actuated.iter().enumerate() {
+        let mut v = targets[i];
+        if let Some(o) = offsets {
+            v += o[i];
+        }
+        if let Some(n) = &noise {
+            v += n.sample(rng);
+        }
+        targets[i] = v.clamp(a.range.0, a.range.1);
+    }
+}
+
+/// Runs one run of the protocol `cfg` of `gait` on `plant` (the robot `robot`), with the noise
+/// of `rng`, logging the torso and joints when `log` is given.
+pub fn run_episode<P: Plant>(
+    plant: &mut P,
+    robot: &Robot,
+    gait: &Gait,
+    cfg: &ExperimentConfig,
+    rng: &mut ChaCha8Rng,
+    mut log: Option<&mut Trajectory>,
+) -> Result<RunResult, P::Error> {
+    let noise = &cfg.noise;
+    let period = plant.period();
+    // Pose and heading jitter: the run's first draws.
+    let dx = uniform(rng, [-noise.pose_xy, noise.pose_xy]);
+    let dy = uniform(rng, [-noise.pose_xy, noise.pose_xy]);
+    let yaw_deg = uniform(rng, [-noise.yaw_deg, noise.yaw_deg]);
+    let shift = plant.posture_shift(&gait.initial_posture());
+    let start = plant.place(dx, dy, yaw_deg)?;
+    let mut gait = *gait;
+    gait.startup.settle_s = cfg.settle_s;
+    gait.startup.move_s = gait.startup.move_s.min(cfg.settle_s);
+    let rest_gait = robot.rest_gait();
+    let mut targets = vec![0.0; robot.actuated.len()];
+    let settle_ticks = (cfg.settle_s / period).round() as usize;
+    let walk_ticks = (cfg.walk_s / period).round() as usize;
+    let (mut x0, mut y0) = (start[0], start[1]);
+    let mut result = RunResult::empty();
+    let mut heading = gait::HeadingFilter::of(&gait);
+    for tick in 0..settle_ticks + walk_ticks {
+        let t = tick as f64 * period;
+        let walking = tick >= settle_ticks;
+        if tick == settle_ticks {
+            let (p, _) = plant.torso()?;
+            (x0, y0) = (p[0], p[1]);
+            let moved = [x0 - start[0], y0 - start[1]];
+            if settle_drift(moved, shift, yaw_deg.to_radians()) > cfg.posture_drift {
+                result.unstable = true;
+                break;
+            }
+        }
+        let mut cmd = gait.command(&rest_gait, t);
+        if walking && let Some(h) = heading.as_mut() {
+            let (_, q) = plant.torso()?;
+            h.apply(&gait, gait::steer::yaw_of(q), period, &mut cmd);
+        }
+        noisy_targets(robot, &cmd, plant.offsets(), noise.actuator_sd, rng, &mut targets);
+        let sensed = plant.actuate(
+            &targets,
+            walking,
+            rng,
+            log.as_deref_mut().map(|l| &mut l.ctrl),
+        )?;
+        let p = sensed.pos;
+        if let Some(log) = log.as_deref_mut() {
+            let q = sensed.quat;
+            log.t.push(t + period);
+            log.torso.push([p[0], p[1], p[2], q[0], q[1], q[2], q[3]]);
+            log.joints.push(plant.gait_angles());
+        }
+        if sensed.diverged {
+            tracing::warn!(
+                robot = robot.name(),
+                t,
+                "simulation diverged (NaN/Inf or bad acceleration); scored as a fall"
+            );
+            result.diverged = true;
+        }
+        let fallen = sensed.diverged || robot.spec.fall.fallen(p[2], sensed.up);
+        let walked = (tick + 1).saturating_sub(settle_ticks) as f64 * period;
+        if result.after_tick(fallen, walking, walked) {
+            break;
+        }
+    }
+    if !result.unstable {
+        let (p, _) = plant.torso()?;
+        if p.iter().all(|v| v.is_finite()) && !result.diverged {
+            result.x = p[0] - x0;
+            result.y = p[1] - y0;
+        }
+    }
+    result.score(cfg);
+    Ok(result)
+}

@@ -1,0 +1,232 @@
+//! The in-process plant: the robot in MuJoCo, with its servo model, control latency, backlash,
+//! random pushes while walking and a run's domain-randomization draw.
+
+use crate::episode::{Plant, Sensed, run_episode};
+use crate::experiment::{ExperimentConfig, RunResult, Trajectory};
+use crate::randomization::DrDraw;
+use crate::robot::Robot;
+use crate::servo::{ServoSpec, ServoState};
+use gait::{Gait, JointTargets, NUM_GAIT_JOINTS};
+use mujoco_rs::prelude::*;
+use mujoco_rs::wrappers::mj_model::traits::ModelType;
+use rand::RngExt;
+use rand_chacha::ChaCha8Rng;
+use std::collections::VecDeque;
+use std::convert::Infallible;
+use std::f64::consts::PI;
+
+/// Control latency of a whole number of periods: [`Delay::push`] returns the targets pushed
+/// `periods` calls earlier (the oldest ones until the queue has filled). Buffers are recycled, so
+/// it allocates nothing once full.
+struct Delay {
+    periods: usize,
+    queue: VecDeque<Vec<f64>>,
+}
+
+impl Delay {
+    fn new(periods: usize) -> Delay {
+        Delay {
+            periods,
+            queue: VecDeque::with_capacity(periods + 1),
+        }
+    }
+
+    fn push<'a>(&'a mut self, targets: &'a [f64]) -> &'a [f64] {
+        if self.periods == 0 {
+            return targets;
+        }
+        let mut buf = if self.queue.len() > self.periods {
+            self.queue.pop_front().expect("non-empty")
+        } else {
+            Vec::with_capacity(targets.len())
+        };
+        buf.clear();
+        buf.extend_from_slice(targets);
+        self.queue.push_back(buf);
+        self.queue.front().expect("non-empty")
+    }
+}
+
+/// The robot in MuJoCo, on `data` (of the robot's model or a randomized copy).
+pub struct MujocoPlant<'a, M: ModelType> {
+    robot: &'a Robot,
+    data: &'a mut MjData<M>,
+    dr: Option<&'a DrDraw>,
+    push_rate: f64,
+    push_force: f64,
+    push_duration: f64,
+    servo: ServoState,
+    delay: Delay,
+    ctrl: Vec<f64>,
+    weight: f64,
+    push_left: usize,
+    push: [f64; 3],
+    warnings_before: i32,
+}
+
+const BAD_QACC: usize = MjtWarning::mjWARN_BADQACC as usize;
+
+impl<'a, M: ModelType> MujocoPlant<'a, M> {
+    /// The robot on `data`, pushed as `cfg`'s noise says, with the draw `dr` (if randomized).
+    pub fn new(
+        robot: &'a Robot,
+        data: &'a mut MjData<M>,
+        cfg: &ExperimentConfig,
+        dr: Option<&'a DrDraw>,
+    ) -> MujocoPlant<'a, M> {
+        let mut servo = ServoState::default();
+        servo.reset(robot.actuated.iter().map(|a| a.rest));
+        let warnings_before = data.warning()[BAD_QACC].number;
+        MujocoPlant {
+            robot,
+            data,
+            dr,
+            push_rate: cfg.noise.push_rate,
+            push_force: cfg.noise.push_force,
+            push_duration: cfg.noise.push_duration,
+            servo,
+            delay: Delay::new(dr.map_or(0, |d| d.latency)),
+            ctrl: vec![0.0; robot.actuated.len()],
+            weight: robot.mass() * 9.81,
+            push_left: 0,
+            push: [0.0; 3],
+            warnings_before,
+        }
+    }
+}
+
+impl<M: ModelType> Plant for MujocoPlant<'_, M> {
+    type Error = Infallible;
+
+    fn period(&self) -> f64 {
+        self.robot.spec.control_period
+    }
+
+    fn posture_shift(&mut self, posture: &JointTargets) -> [f64; 2] {
+        // The run's own data serves as scratch for the forward kinematics, before placing.
+        self.robot.posture_shift(self.data, posture)
+    }
+
+    fn place(&mut self, dx: f64, dy: f64, yaw_deg: f64) -> Result<[f64; 3], Infallible> {
+        self.robot.place(self.data, dx, dy, yaw_deg.to_radians());
+        self.data.forward();
+        Ok(self.data.xpos()[self.robot.torso])
+    }
+
+    fn torso(&self) -> Result<([f64; 3], [f64; 4]), Infallible> {
+        let t = self.robot.torso;
+        Ok((self.data.xpos()[t], self.data.xquat()[t]))
+    }
+
+    fn offsets(&self) -> Option<&[f64]> {
+        self.dr.map(|d| d.offsets.as_slice())
+    }
+
+    fn actuate(
+        &mut self,
+        targets: &[f64],
+        walking: bool,
+        rng: &mut ChaCha8Rng,
+        ctrl_log: Option<&mut Vec<Vec<f64>>>,
+    ) -> Result<Sensed, Infallible> {
+        let robot = self.robot;
+        let period = robot.spec.control_period;
+        let applied = self.delay.push(targets);
+        let qpos = self.data.qpos();
+        self.servo.control(
+            &robot.spec.servo,
+            applied,
+            robot.actuated.iter().map(|a| qpos[a.qpos]),
+            period,
+            self.dr.map_or(1.0, |d| d.speed),
+            &mut self.ctrl,
+        );
+        if let Some(d) = self.dr
+            && let ServoSpec::Position { .. } = robot.spec.servo
+        {
+            // Backlash: while the setpoint is within the joint's dead zone of its angle, the servo
+            // exerts no correction (the command is the joint's own angle).
+            for (i, a) in robot.actuated.iter().enumerate() {
+                let qi = qpos[a.qpos];
+                if (self.ctrl[i] - qi).abs() < d.backlash[i] {
+                    self.ctrl[i] = qi;
+                }
+            }
+        }
+        let data_ctrl = self.data.ctrl_mut();
+        for (a, c) in robot.actuated.iter().zip(&self.ctrl) {
+            data_ctrl[a.actuator] = *c;
+        }
+        // Random pushes while walking.
+        if walking
+            && self.push_left == 0
+            && self.push_rate > 0.0
+            && rng.random::<f64>() < self.push_rate * period
+        {
+            let dir = rng.random::<f64>() * 2.0 * PI;
+            let f = self.push_force * self.weight * rng.random::<f64>();
+            self.push = [f * dir.cos(), f * dir.sin(), 0.0];
+            self.push_left = (self.push_duration / period).round().max(1.0) as usize;
+        }
+        {
+            let xfrc = &mut self.data.xfrc_applied_mut()[robot.torso];
+            if self.push_left > 0 {
+                xfrc[..3].copy_from_slice(&self.push);
+                self.push_left -= 1;
+            } else {
+                xfrc[..3].copy_from_slice(&[0.0; 3]);
+            }
+        }
+        if let Some(log) = ctrl_log {
+            log.push(self.data.ctrl().to_vec());
+        }
+        for _ in 0..robot.control_steps {
+            self.data.step();
+        }
+        let diverged = self.data.warning()[BAD_QACC].number > self.warnings_before
+            || self.data.qpos().iter().any(|v| !v.is_finite());
+        let t = robot.torso;
+        Ok(Sensed {
+            pos: self.data.xpos()[t],
+            quat: self.data.xquat()[t],
+            up: self.data.xmat()[t][8],
+            diverged,
+        })
+    }
+
+    fn gait_angles(&self) -> [f64; NUM_GAIT_JOINTS] {
+        self.robot.gait_angles(self.data.qpos())
+    }
+}
+
+/// Runs one experiment in process on `data` (which belongs to the robot's model or to the
+/// randomized copy of draw `dr`).
+pub fn run_once<M: ModelType>(
+    robot: &Robot,
+    data: &mut MjData<M>,
+    gait: &Gait,
+    cfg: &ExperimentConfig,
+    rng: &mut ChaCha8Rng,
+    dr: Option<&DrDraw>,
+    log: Option<&mut Trajectory>,
+) -> RunResult {
+    let mut plant = MujocoPlant::new(robot, data, cfg, dr);
+    match run_episode(&mut plant, robot, gait, cfg, rng, log) {
+        Ok(r) => r,
+        Err(never) => match never {},
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Delay;
+
+    #[test]
+    fn delay_returns_the_targets_of_n_periods_ago() {
+        let mut d = Delay::new(2);
+        let got: Vec<f64> = (0..6).map(|i| d.push(&[i as f64])[0]).collect();
+        assert_eq!(got, [0.0, 0.0, 0.0, 1.0, 2.0, 3.0]);
+        let mut none = Delay::new(0);
+        assert_eq!(none.push(&[7.0]), &[7.0]);
+    }
+}
