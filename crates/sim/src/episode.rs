@@ -139,7 +139,14 @@ pub fn run_episode<P: Plant>(
             let (_, q) = plant.torso()?;
             h.apply(&gait, gait::steer::yaw_of(q), period, &mut cmd);
         }
-        noisy_targets(robot, &cmd, plant.offsets(), noise.actuator_sd, rng, &mut targets);
+        noisy_targets(
+            robot,
+            &cmd,
+            plant.offsets(),
+            noise.actuator_sd,
+            rng,
+            &mut targets,
+        );
         let sensed = plant.actuate(
             &targets,
             walking,

@@ -1,0 +1,250 @@
+//! Robot descriptions: a small TOML file next to an MJCF (or URDF) model that says which joint is
+//! which gait joint (with a sign), the rest pose, the servo model, the control period, the fall rule
+//! and the default search space. Loading validates every name against the compiled model.
+//!
+//! * [`spec`] — the description file as written (joints, servo, fall rule, search space).
+//! * [`build`](mod@build) — loading a description and validating it against the compiled model.
+//! * [`bundled`] — the robots that ship with tfswalk.
+//! * [`league`] — the league's robots, loaded from the installed `rcsssmj` package.
+
+pub mod build;
+pub mod bundled;
+pub mod league;
+pub mod spec;
+
+pub use bundled::{BUNDLED, Bundled};
+pub use league::{LEAGUE_PREFIX, league_robots_dir, venv_candidates};
+pub use spec::{FallRule, GaitLink, JointSpec, PsoSettings, RobotSpec, SpaceSpec};
+
+use gait::{GAIT_JOINTS, JointTargets, NUM_GAIT_JOINTS, SearchSpace};
+use mujoco_rs::prelude::*;
+use std::collections::BTreeMap;
+use thiserror::Error;
+
+/// Why a robot could not be loaded.
+#[derive(Debug, Error)]
+pub enum RobotError {
+    /// The description or the model file could not be read.
+    #[error("{path}: {msg}")]
+    Io {
+        /// The file.
+        path: String,
+        /// What went wrong.
+        msg: String,
+    },
+    /// The TOML is malformed.
+    #[error("{path}: {msg}")]
+    Toml {
+        /// The file.
+        path: String,
+        /// The parser's message (names the field).
+        msg: String,
+    },
+    /// MuJoCo refused the model.
+    #[error("{path}: MuJoCo could not compile the model: {msg}")]
+    Compile {
+        /// The model file.
+        path: String,
+        /// MuJoCo's message.
+        msg: String,
+    },
+    /// A name in the description does not exist in the model.
+    #[error("{path}: {field}: no {kind} named '{name}' in the model (it has: {available})")]
+    UnknownName {
+        /// The description file.
+        path: String,
+        /// The field that names it.
+        field: String,
+        /// joint, body or actuator.
+        kind: &'static str,
+        /// The bad name.
+        name: String,
+        /// The names that exist.
+        available: String,
+    },
+    /// A value is out of range or inconsistent.
+    #[error("{path}: {field}: {msg}")]
+    Invalid {
+        /// The description file.
+        path: String,
+        /// The field.
+        field: String,
+        /// What is wrong.
+        msg: String,
+    },
+    /// Neither a bundled robot nor a file.
+    #[error("unknown robot '{0}' (bundled: {1}; or give a path to a robot .toml file)")]
+    Unknown(String, String),
+}
+
+/// One actuated joint of the compiled model.
+#[derive(Debug, Clone)]
+pub struct Actuated {
+    /// Actuator index.
+    pub actuator: usize,
+    /// The joint's name.
+    pub joint: String,
+    /// qpos address.
+    pub qpos: usize,
+    /// qvel address.
+    pub dof: usize,
+    /// Joint range (lo, hi); (−∞, ∞) when unlimited.
+    pub range: (f64, f64),
+    /// Rest angle.
+    pub rest: f64,
+    /// The name a protocol knows it by: the actuator's name less the servo's position suffix
+    /// (`lle1` for the league's `lle1_pos`), else the actuator's name.
+    pub effector: String,
+}
+
+/// A loaded robot: its compiled model and every index the simulation needs.
+pub struct Robot {
+    /// The description as written.
+    pub spec: RobotSpec,
+    /// The compiled model (shared by all workers).
+    pub model: MjModel,
+    /// Torso body id.
+    pub torso: usize,
+    /// qpos address of the floating base (free joint), if any.
+    pub root_qpos: Option<usize>,
+    /// Every actuated joint, in actuator order.
+    pub actuated: Vec<Actuated>,
+    /// For each gait joint (in [`GAIT_JOINTS`] order): its actuated joint, sign and offset.
+    pub gait_map: [GaitLink; NUM_GAIT_JOINTS],
+    /// Simulation steps per control period.
+    pub control_steps: usize,
+    /// The default search space.
+    pub space: SearchSpace,
+    /// Where it was loaded from (a bundled name or a path).
+    pub origin: String,
+    /// Joint name → the name of its `jointpos` sensor (the league reports joints by these).
+    pub joint_sensors: BTreeMap<String, String>,
+    /// The left and right sole bodies: the bodies the ankle roll joints move.
+    pub feet: [usize; 2],
+}
+
+impl Robot {
+    /// How far the torso moves horizontally (robot frame, m) when the robot goes from its rest
+    /// pose to `posture` with its soles where they were: crouching with planted feet shifts the
+    /// torso by several centimetres, which is not a failure to hold the posture.
+    /// `data` (of this robot's model or a randomized copy) is scratch space: it is reset and left
+    /// in the posture.
+    pub fn posture_shift<M: mujoco_rs::wrappers::mj_model::traits::ModelType>(
+        &self,
+        data: &mut MjData<M>,
+        posture: &JointTargets,
+    ) -> [f64; 2] {
+        let feet = self.feet;
+        let mut rel = |targets: &JointTargets| {
+            self.place(data, 0.0, 0.0, 0.0);
+            let mut q = vec![0.0; self.actuated.len()];
+            self.model_targets(targets, &mut q);
+            for (a, v) in self.actuated.iter().zip(&q) {
+                data.qpos_mut()[a.qpos] = v.clamp(a.range.0, a.range.1);
+            }
+            data.forward();
+            let (t, xpos) = (self.torso, data.xpos());
+            [0, 1].map(|k| xpos[t][k] - 0.5 * (xpos[feet[0]][k] + xpos[feet[1]][k]))
+        };
+        let at_rest = rel(&self.rest_gait());
+        let at_posture = rel(posture);
+        [at_posture[0] - at_rest[0], at_posture[1] - at_rest[1]]
+    }
+
+    /// The `jointpos` sensor of a joint, if the model has one.
+    pub fn joint_sensor(&self, joint: &str) -> Option<&str> {
+        self.joint_sensors.get(joint).map(String::as_str)
+    }
+
+    /// The robot's name.
+    pub fn name(&self) -> &str {
+        &self.spec.name
+    }
+
+    /// The rest pose in gait-joint space.
+    pub fn rest_gait(&self) -> JointTargets {
+        std::array::from_fn(|j| {
+            let link = self.gait_map[j];
+            link.to_gait(self.actuated[link.index].rest)
+        })
+    }
+
+    /// Model targets for every actuated joint: gait joints from `gait`, the others at rest.
+    pub fn model_targets(&self, gait: &JointTargets, out: &mut [f64]) {
+        for (o, a) in out.iter_mut().zip(&self.actuated) {
+            *o = a.rest;
+        }
+        for (link, g) in self.gait_map.iter().zip(gait) {
+            out[link.index] = link.to_model(*g);
+        }
+    }
+
+    /// The gait joints' angles (gait conventions) read from a `qpos` vector.
+    pub fn gait_angles(&self, qpos: &[f64]) -> JointTargets {
+        std::array::from_fn(|j| {
+            let link = self.gait_map[j];
+            link.to_gait(qpos[self.actuated[link.index].qpos])
+        })
+    }
+
+    /// Total mass (kg).
+    pub fn mass(&self) -> f64 {
+        self.model.body_mass().iter().sum()
+    }
+
+    /// Hinge/slide degrees of freedom (excluding a floating base).
+    pub fn dof(&self) -> usize {
+        let nv = self.model.ffi().nv as usize;
+        if self.root_qpos.is_some() { nv - 6 } else { nv }
+    }
+
+    /// The height of the highest geom point above the lowest one, standing at rest on straight
+    /// legs (m): the robot's standing height.
+    pub fn standing_height(&self) -> f64 {
+        let mut data = MjData::new(&self.model);
+        self.place(&mut data, 0.0, 0.0, 0.0);
+        data.forward();
+        // Each geom's bounding box (centre and half-sizes in its own frame) projected on world z.
+        let aabb = self.model.geom_aabb();
+        let xpos = data.geom_xpos();
+        let xmat = data.geom_xmat();
+        let bodies = self.model.geom_bodyid();
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for g in 0..self.model.ffi().ngeom as usize {
+            if bodies[g] == 0 {
+                continue;
+            }
+            let row = &xmat[g][6..9];
+            let centre = xpos[g][2] + (0..3).map(|k| row[k] * aabb[g][k]).sum::<f64>();
+            let half: f64 = (0..3).map(|k| (row[k] * aabb[g][3 + k]).abs()).sum();
+            lo = lo.min(centre - half);
+            hi = hi.max(centre + half);
+        }
+        hi - lo
+    }
+
+    /// Resets `data` and places the robot at (x, y) with heading `yaw` (rad), torso at the spawn
+    /// height, every actuated joint at its rest angle.
+    pub fn place<M: mujoco_rs::wrappers::mj_model::traits::ModelType>(
+        &self,
+        data: &mut MjData<M>,
+        x: f64,
+        y: f64,
+        yaw: f64,
+    ) {
+        data.reset();
+        let qpos = data.qpos_mut();
+        if let Some(r) = self.root_qpos {
+            qpos[r] = x;
+            qpos[r + 1] = y;
+            qpos[r + 2] = self.spec.spawn_height;
+            qpos[r + 3] = (yaw / 2.0).cos();
+            qpos[r + 4] = 0.0;
+            qpos[r + 5] = 0.0;
+            qpos[r + 6] = (yaw / 2.0).sin();
+        }
+        for a in &self.actuated {
+            qpos[a.qpos] = a.rest;
+        }
+    }
+}
