@@ -15,32 +15,52 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 
-/// The temporary file a write to `path` goes through: `<name>.<pid>-<n>.tmp` beside it, unique per
-/// process and call, so concurrent writers of one file never share a temporary file.
+/// The temporary file a write to `path` goes through: `<stem>.<pid>-<n>.tmp.<ext>` beside it
+/// (the extension kept, for writers that pick a format by it), unique per process and call, so
+/// concurrent writers of one file never share a temporary file.
 fn temporary(path: &Path) -> PathBuf {
     static COUNTER: AtomicU64 = AtomicU64::new(0);
     let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-    let name = path
-        .file_name()
+    let stem = path
+        .file_stem()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
-    path.with_file_name(format!("{name}.{}-{n}.tmp", std::process::id()))
+    let ext = path
+        .extension()
+        .map(|e| format!(".{}", e.to_string_lossy()))
+        .unwrap_or_default();
+    path.with_file_name(format!("{stem}.{}-{n}.tmp{ext}", std::process::id()))
+}
+
+/// Lets `write_to` write the file at a temporary path beside `path` (same extension), then
+/// renames it over `path`: for writers that insist on writing a file themselves (image encoders).
+/// A failed rename becomes `E` through `rename_error`. On error the temporary file is removed and
+/// `path` is untouched.
+pub fn write_with<E>(
+    path: &Path,
+    write_to: impl FnOnce(&Path) -> Result<(), E>,
+    rename_error: impl FnOnce(std::io::Error) -> E,
+) -> Result<(), E> {
+    let tmp = temporary(path);
+    let result = write_to(&tmp).and_then(|()| std::fs::rename(&tmp, path).map_err(rename_error));
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
 }
 
 /// Writes `bytes` to `path` atomically. The error is the file system's; on error the temporary
 /// file is removed and `path` is untouched.
 pub fn write(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let tmp = temporary(path);
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
+    write_with(
+        path,
+        |tmp| {
+            let mut f = std::fs::File::create(tmp)?;
+            f.write_all(bytes)?;
+            f.sync_all()
+        },
+        |e| e,
+    )
 }
 
 #[cfg(test)]
@@ -59,7 +79,7 @@ mod tests {
         let left: Vec<_> = std::fs::read_dir(&dir)
             .unwrap()
             .filter_map(|e| e.ok())
-            .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
+            .filter(|e| e.file_name().to_string_lossy().contains(".tmp"))
             .collect();
         assert!(left.is_empty(), "{left:?}");
     }

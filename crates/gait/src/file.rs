@@ -1,5 +1,6 @@
 //! Gait files (JSON): a model, its parameters by name with units, and optional transfer
-//! adjustments. Reading is strict: a missing, unknown or non-numeric field is an error naming it.
+//! adjustments. Read and written through serde; reading is strict: a missing, unknown or
+//! non-numeric field is an error naming its path.
 //!
 //! ```json
 //! {
@@ -22,7 +23,9 @@ use crate::model::{Model, Param, Params};
 use crate::space::SearchSpace;
 use crate::steer::HeadingHold;
 use crate::tfs::{Gait, KneeVariant, PAPER_RAMP_STEPS};
-use serde_json::{Map, Value, json};
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+use std::collections::BTreeMap;
 use std::path::Path;
 use thiserror::Error;
 
@@ -118,40 +121,103 @@ pub struct GaitFile {
     pub provenance: Option<Value>,
 }
 
-const TOP_FIELDS: [&str; 10] = [
-    "model",
-    "parameters",
-    "units",
-    "knee",
-    "space",
-    "transfer",
-    "heading_hold",
-    "startup",
-    "description",
-    "provenance",
-];
+/// The file as it is on disk: what serde reads (unknown fields refused) and writes.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Wire {
+    #[serde(deserialize_with = "from_name")]
+    model: Model,
+    parameters: BTreeMap<String, f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    units: Option<BTreeMap<String, String>>,
+    #[serde(default, deserialize_with = "from_name")]
+    knee: KneeVariant,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    space: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    transfer: Option<WireTransfer>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    heading_hold: Option<HeadingHold>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    startup: Option<WireStartup>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    description: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    provenance: Option<Value>,
+}
 
-fn number(map: &Map<String, Value>, key: &str, field: &str) -> Result<f64, GaitFileError> {
-    match map.get(key) {
-        None => Err(GaitFileError::Missing(field.into())),
-        Some(v) => v
-            .as_f64()
-            .ok_or_else(|| GaitFileError::NotNumber(field.into())),
+/// A model or knee by its name as [`std::str::FromStr`] reads it (case-insensitive: "AM", "am").
+fn from_name<'de, D, T>(d: D) -> Result<T, D::Error>
+where
+    D: serde::Deserializer<'de>,
+    T: std::str::FromStr<Err = String>,
+{
+    let name = String::deserialize(d)?;
+    name.parse().map_err(serde::de::Error::custom)
+}
+
+fn unit_scale() -> f64 {
+    1.0
+}
+
+/// `"transfer"` on disk.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct WireTransfer {
+    #[serde(default = "unit_scale")]
+    amplitude_scale: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    period: Option<f64>,
+}
+
+/// `"startup"` on disk.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct WireStartup {
+    ramp_steps: f64,
+}
+
+/// The quoted name in a serde message such as "unknown field `x`, expected …".
+fn quoted<'a>(msg: &'a str, prefix: &str) -> Option<&'a str> {
+    msg.strip_prefix(prefix)?
+        .strip_prefix('`')?
+        .split('`')
+        .next()
+}
+
+/// A serde error at `path` (serde_path_to_error's dotted path) as the error naming that field.
+fn field_error(path: &str, e: &serde_json::Error) -> GaitFileError {
+    if e.is_syntax() || e.is_eof() {
+        return GaitFileError::Json(e.to_string());
     }
-}
-
-fn string<'a>(v: &'a Value, field: &str) -> Result<&'a str, GaitFileError> {
-    v.as_str().ok_or_else(|| GaitFileError::Invalid {
-        field: field.into(),
-        msg: "expected a string".into(),
-    })
-}
-
-fn object<'a>(v: &'a Value, field: &str) -> Result<&'a Map<String, Value>, GaitFileError> {
-    v.as_object().ok_or_else(|| GaitFileError::Invalid {
-        field: field.into(),
-        msg: "expected an object".into(),
-    })
+    let full = e.to_string();
+    let msg = full.split(" at line ").next().unwrap_or(&full).to_string();
+    let top = path.is_empty() || path == ".";
+    let join = |name: &str| {
+        if top {
+            name.to_string()
+        } else if path == name || path.ends_with(&format!(".{name}")) {
+            path.to_string()
+        } else {
+            format!("{path}.{name}")
+        }
+    };
+    if let Some(name) = quoted(&msg, "missing field ") {
+        GaitFileError::Missing(join(name))
+    } else if let Some(name) = quoted(&msg, "unknown field ") {
+        GaitFileError::Unknown(join(name))
+    } else if msg.starts_with("invalid type") && msg.ends_with("expected f64") {
+        GaitFileError::NotNumber(path.to_string())
+    } else {
+        GaitFileError::Invalid {
+            field: if top {
+                "(top level)".into()
+            } else {
+                path.to_string()
+            },
+            msg,
+        }
+    }
 }
 
 impl GaitFile {
@@ -184,30 +250,16 @@ impl GaitFile {
         self.space.as_deref().and_then(SearchSpace::named)
     }
 
-    /// Parses a gait file from JSON text.
+    /// Parses a gait file from JSON text: serde with unknown fields refused, then the checks
+    /// serde cannot make (the model's own parameters, units, a known space, [`GaitFile::check`]).
+    /// Every error names the field's path (`parameters.tau`, `startup.ramp_steps`, …).
     pub fn from_json(text: &str) -> Result<GaitFile, GaitFileError> {
-        let v: Value =
-            serde_json::from_str(text).map_err(|e| GaitFileError::Json(e.to_string()))?;
-        let top = object(&v, "(top level)")?;
-        if let Some(k) = top.keys().find(|k| !TOP_FIELDS.contains(&k.as_str())) {
-            return Err(GaitFileError::Unknown(k.clone()));
-        }
-        let model: Model = string(
-            top.get("model")
-                .ok_or_else(|| GaitFileError::Missing("model".into()))?,
-            "model",
-        )?
-        .parse()
-        .map_err(|msg| GaitFileError::Invalid {
-            field: "model".into(),
-            msg,
-        })?;
-        let pmap = object(
-            top.get("parameters")
-                .ok_or_else(|| GaitFileError::Missing("parameters".into()))?,
-            "parameters",
-        )?;
-        if let Some(k) = pmap
+        let de = &mut serde_json::Deserializer::from_str(text);
+        let wire: Wire = serde_path_to_error::deserialize(de)
+            .map_err(|e| field_error(&e.path().to_string(), e.inner()))?;
+        let model = wire.model;
+        if let Some(k) = wire
+            .parameters
             .keys()
             .find(|k| Param::from_name(k).is_none_or(|p| !model.params().contains(&p)))
         {
@@ -215,99 +267,45 @@ impl GaitFile {
         }
         let mut params = Params::default();
         for p in model.params() {
-            params.set(
-                *p,
-                number(pmap, p.name(), &format!("parameters.{}", p.name()))?,
-            );
+            let v = wire
+                .parameters
+                .get(p.name())
+                .ok_or_else(|| GaitFileError::Missing(format!("parameters.{}", p.name())))?;
+            params.set(*p, *v);
         }
-        if let Some(units) = top.get("units") {
-            let units = object(units, "units")?;
-            for (k, u) in units {
-                let p = Param::from_name(k)
-                    .filter(|p| model.params().contains(p))
-                    .ok_or_else(|| GaitFileError::Unknown(format!("units.{k}")))?;
-                let u = string(u, &format!("units.{k}"))?;
-                if u != p.unit() {
-                    return Err(GaitFileError::Invalid {
-                        field: format!("units.{k}"),
-                        msg: format!("unit '{u}' is not supported (expected '{}')", p.unit()),
-                    });
-                }
+        for (k, u) in wire.units.iter().flatten() {
+            let p = Param::from_name(k)
+                .filter(|p| model.params().contains(p))
+                .ok_or_else(|| GaitFileError::Unknown(format!("units.{k}")))?;
+            if u != p.unit() {
+                return Err(GaitFileError::Invalid {
+                    field: format!("units.{k}"),
+                    msg: format!("unit '{u}' is not supported (expected '{}')", p.unit()),
+                });
             }
         }
-        let knee = match top.get("knee") {
-            None => KneeVariant::Paper,
-            Some(k) => string(k, "knee")?
-                .parse()
-                .map_err(|msg| GaitFileError::Invalid {
-                    field: "knee".into(),
-                    msg,
-                })?,
-        };
-        let space = match top.get("space") {
-            None => None,
-            Some(s) => {
-                let s = string(s, "space")?;
-                if SearchSpace::named(s).is_none() {
-                    return Err(GaitFileError::Invalid {
-                        field: "space".into(),
-                        msg: format!("unknown search space '{s}' (expected table1 or table9)"),
-                    });
-                }
-                Some(s.to_string())
-            }
-        };
-        let mut transfer = Transfer::default();
-        if let Some(t) = top.get("transfer") {
-            let t = object(t, "transfer")?;
-            if let Some(k) = t
-                .keys()
-                .find(|k| !["amplitude_scale", "period"].contains(&k.as_str()))
-            {
-                return Err(GaitFileError::Unknown(format!("transfer.{k}")));
-            }
-            if t.contains_key("amplitude_scale") {
-                transfer.amplitude_scale =
-                    number(t, "amplitude_scale", "transfer.amplitude_scale")?;
-            }
-            if t.contains_key("period") {
-                transfer.period = Some(number(t, "period", "transfer.period")?);
-            }
+        if let Some(s) = &wire.space
+            && SearchSpace::named(s).is_none()
+        {
+            return Err(GaitFileError::Invalid {
+                field: "space".into(),
+                msg: format!("unknown search space '{s}' (expected table1 or table9)"),
+            });
         }
-        let heading = match top.get("heading_hold") {
-            None => None,
-            Some(h) => {
-                let h = object(h, "heading_hold")?;
-                if let Some(k) = h.keys().find(|k| k.as_str() != "gain") {
-                    return Err(GaitFileError::Unknown(format!("heading_hold.{k}")));
-                }
-                Some(HeadingHold {
-                    gain: number(h, "gain", "heading_hold.gain")?,
-                })
-            }
-        };
-        let mut ramp_steps = PAPER_RAMP_STEPS;
-        if let Some(st) = top.get("startup") {
-            let st = object(st, "startup")?;
-            if let Some(k) = st.keys().find(|k| k.as_str() != "ramp_steps") {
-                return Err(GaitFileError::Unknown(format!("startup.{k}")));
-            }
-            ramp_steps = number(st, "ramp_steps", "startup.ramp_steps")?;
-        }
-        let description = top
-            .get("description")
-            .map(|d| string(d, "description").map(str::to_string))
-            .transpose()?;
+        let transfer = wire.transfer.map_or_else(Transfer::default, |t| Transfer {
+            amplitude_scale: t.amplitude_scale,
+            period: t.period,
+        });
         let gf = GaitFile {
             model,
             params,
-            knee,
-            space,
+            knee: wire.knee,
+            space: wire.space,
             transfer,
-            heading,
-            ramp_steps,
-            description,
-            provenance: top.get("provenance").cloned(),
+            heading: wire.heading_hold,
+            ramp_steps: wire.startup.map_or(PAPER_RAMP_STEPS, |s| s.ramp_steps),
+            description: wire.description,
+            provenance: wire.provenance,
         };
         gf.check()?;
         Ok(gf)
@@ -377,52 +375,34 @@ impl GaitFile {
         Ok(())
     }
 
-    /// The file as JSON.
+    /// The file as JSON (what [`GaitFile::save`] writes).
     pub fn to_json(&self) -> Value {
-        let mut params = Map::new();
-        let mut units = Map::new();
-        for p in self.model.params() {
-            params.insert(p.name().into(), json!(self.params.get(*p)));
-            units.insert(p.name().into(), json!(p.unit()));
-        }
-        let mut top = Map::new();
-        top.insert("model".into(), json!(self.model.name()));
-        top.insert("parameters".into(), Value::Object(params));
-        top.insert("units".into(), Value::Object(units));
-        top.insert(
-            "knee".into(),
-            json!(match self.knee {
-                KneeVariant::Paper => "paper",
-                KneeVariant::Smooth => "smooth",
+        let ps = self.model.params();
+        let wire = Wire {
+            model: self.model,
+            parameters: ps
+                .iter()
+                .map(|p| (p.name().into(), self.params.get(*p)))
+                .collect(),
+            units: Some(
+                ps.iter()
+                    .map(|p| (p.name().into(), p.unit().into()))
+                    .collect(),
+            ),
+            knee: self.knee,
+            space: self.space.clone(),
+            transfer: (!self.transfer.is_identity()).then_some(WireTransfer {
+                amplitude_scale: self.transfer.amplitude_scale,
+                period: self.transfer.period,
             }),
-        );
-        if let Some(s) = &self.space {
-            top.insert("space".into(), json!(s));
-        }
-        if !self.transfer.is_identity() {
-            let mut t = Map::new();
-            t.insert(
-                "amplitude_scale".into(),
-                json!(self.transfer.amplitude_scale),
-            );
-            if let Some(p) = self.transfer.period {
-                t.insert("period".into(), json!(p));
-            }
-            top.insert("transfer".into(), Value::Object(t));
-        }
-        if let Some(h) = self.heading {
-            top.insert("heading_hold".into(), json!({ "gain": h.gain }));
-        }
-        if self.ramp_steps != PAPER_RAMP_STEPS {
-            top.insert("startup".into(), json!({ "ramp_steps": self.ramp_steps }));
-        }
-        if let Some(d) = &self.description {
-            top.insert("description".into(), json!(d));
-        }
-        if let Some(p) = &self.provenance {
-            top.insert("provenance".into(), p.clone());
-        }
-        Value::Object(top)
+            heading_hold: self.heading,
+            startup: (self.ramp_steps != PAPER_RAMP_STEPS).then_some(WireStartup {
+                ramp_steps: self.ramp_steps,
+            }),
+            description: self.description.clone(),
+            provenance: self.provenance.clone(),
+        };
+        serde_json::to_value(wire).expect("gait files serialize")
     }
 
     /// Reads a gait file; errors name the file.
@@ -434,16 +414,13 @@ impl GaitFile {
         Self::from_json(&text)
     }
 
-    /// Writes the file atomically (temporary file, then rename).
+    /// Writes the file atomically ([`atomic_file::write`]).
     pub fn save(&self, path: &Path) -> Result<(), GaitFileError> {
         let text = serde_json::to_string_pretty(&self.to_json()).expect("JSON values serialize");
-        let tmp = path.with_extension("json.tmp");
-        let io = |source| GaitFileError::Io {
+        atomic_file::write(path, (text + "\n").as_bytes()).map_err(|source| GaitFileError::Io {
             path: path.display().to_string(),
             source,
-        };
-        std::fs::write(&tmp, text + "\n").map_err(io)?;
-        std::fs::rename(&tmp, path).map_err(io)
+        })
     }
 }
 
@@ -451,6 +428,7 @@ impl GaitFile {
 mod tests {
     use super::*;
     use crate::preset;
+    use serde_json::json;
 
     fn base() -> Value {
         preset("paper:robonova-cm-pso").unwrap().to_json()

@@ -87,16 +87,26 @@ impl Chart {
             path: p.display().to_string(),
             msg: e,
         };
-        {
-            let root = BitMapBackend::new(&png, SIZE).into_drawing_area();
-            self.draw(&root).map_err(|e| err(&png, e))?;
-            root.present().map_err(|e| err(&png, e.to_string()))?;
-        }
-        {
-            let root = SVGBackend::new(&svg, SIZE).into_drawing_area();
-            self.draw(&root).map_err(|e| err(&svg, e))?;
-            root.present().map_err(|e| err(&svg, e.to_string()))?;
-        }
+        // Each file is drawn at a temporary path and renamed over its name (atomic-file).
+        atomic_file::write_with(
+            &png,
+            |tmp| {
+                let root = BitMapBackend::new(tmp, SIZE).into_drawing_area();
+                self.draw(&root).map_err(|e| err(&png, e))?;
+                root.present().map_err(|e| err(&png, e.to_string()))
+            },
+            |e| err(&png, e.to_string()),
+        )?;
+        let svg_text = {
+            let mut text = String::new();
+            {
+                let root = SVGBackend::with_string(&mut text, SIZE).into_drawing_area();
+                self.draw(&root).map_err(|e| err(&svg, e))?;
+                root.present().map_err(|e| err(&svg, e.to_string()))?;
+            }
+            text
+        };
+        atomic_file::write(&svg, svg_text.as_bytes()).map_err(|e| err(&svg, e.to_string()))?;
         Ok([png, svg])
     }
 
