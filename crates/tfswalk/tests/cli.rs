@@ -1,23 +1,9 @@
 //! Drives the built `tfswalk` binary end to end.
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
-fn tfswalk(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_tfswalk"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn ok(args: &[&str]) -> String {
-    let o = tfswalk(args);
-    assert!(
-        o.status.success(),
-        "tfswalk {args:?} failed: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8(o.stdout).unwrap()
-}
+mod common;
+use common::{ok, tfswalk};
+use std::process::Command;
 
 /// Fails with exit code ≠ 0 and a one-line message containing `needle`, without panicking.
 fn fails(args: &[&str], needle: &str) {

@@ -4,24 +4,9 @@
 //! hand-written TOML config does the same as the flags, search-space files, and a start walk for
 //! PSO.
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
-fn tfswalk(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_tfswalk"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn ok(args: &[&str]) -> String {
-    let o = tfswalk(args);
-    assert!(
-        o.status.success(),
-        "tfswalk {args:?} failed: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8(o.stdout).unwrap()
-}
+mod common;
+use common::{ok, tfswalk};
 
 fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("tfswalk-core-{}-{name}", std::process::id()));
