@@ -371,7 +371,7 @@ pub fn optimize(
             "evaluations": state.evaluations,
             "generations": state.generations,
             "best": best,
-            "seconds_this_session": seconds,
+            "seconds_this_call": seconds,
             "stop_reason": reason,
             "interrupted": interrupted,
             "selected_gait_file": selected_gait_file,

@@ -233,3 +233,18 @@ fn pso_evaluates_a_start_walk_first() {
             .contains("--init learned:robonova")
     );
 }
+
+#[test]
+fn a_stopping_rule_ends_a_run_before_its_budget() {
+    let dir = tmp("stop");
+    let run = dir.join("run");
+    let mut args = vec!["optimize", "--out", run.to_str().unwrap(), "--json"];
+    args.extend_from_slice(&TINY[2..]);
+    args.extend_from_slice(&["--evals", "1000", "--max-generations", "2"]);
+    let out = ok(&args);
+    let summary: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    assert_eq!(summary["stop_reason"], "max_generations");
+    assert_eq!(summary["interrupted"], false);
+    // CMA-ES on the AM walk: λ = 4 + ⌊3 ln 9⌋ = 10 per generation.
+    assert_eq!(summary["evaluations"], 20);
+}

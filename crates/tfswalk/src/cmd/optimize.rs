@@ -22,7 +22,7 @@ use std::time::Instant;
 use study::{OptimizeConfig, Selection, TransferLeg};
 
 /// Flags that describe the run and so cannot be combined with `--config FILE`.
-const RUN_FLAGS: [&str; 20] = [
+const RUN_FLAGS: [&str; 23] = [
     "robot",
     "space",
     "model",
@@ -43,6 +43,9 @@ const RUN_FLAGS: [&str; 20] = [
     "protocol",
     "randomize",
     "no_push",
+    "max_generations",
+    "target_fitness",
+    "stagnation",
 ];
 
 /// `tfswalk optimize` flags.
@@ -64,7 +67,8 @@ pub struct OptimizeArgs {
     /// project's, not the paper's: see docs/models.md).
     #[arg(long, default_value = "am")]
     pub model: Model,
-    /// Optimizer: pso (paper Table 2; Table 8 on table9 robots), ga (Table 3) or cmaes.
+    /// Optimizer: pso (paper Table 2; Table 8 on robots whose description says pso = "table8", the
+    /// Nao), ga (Table 3) or cmaes.
     #[arg(long, default_value = "pso")]
     pub algo: Algo,
     /// Evaluation budget (whole generations; the paper used 1500).
@@ -118,6 +122,15 @@ pub struct OptimizeArgs {
     /// CMA-ES initial step size, as a fraction of each parameter's range.
     #[arg(long, default_value_t = 0.3)]
     pub sigma0: f64,
+    /// Stop after this many generations in all (a stopping rule beside the budget).
+    #[arg(long, value_name = "N")]
+    pub max_generations: Option<usize>,
+    /// Stop once the best fitness reaches this value.
+    #[arg(long, value_name = "FITNESS")]
+    pub target_fitness: Option<f64>,
+    /// Stop when the best fitness has not improved for this many generations.
+    #[arg(long, value_name = "GENERATIONS")]
+    pub stagnation: Option<usize>,
     /// Selection stage, an addition beside the paper's protocol (0 = off): after the budget,
     /// re-evaluate the last N distinct best-so-far walks (and, with cmaes, the final mean) over
     /// --select-trials trials each, all with the same noise draws, and write the one with the
@@ -175,6 +188,10 @@ impl OptimizeArgs {
             "--select-trials must be at least 1"
         );
         anyhow::ensure!(
+            self.target_fitness.is_none_or(|t| !t.is_nan()),
+            "--target-fitness must be a number"
+        );
+        anyhow::ensure!(
             self.sigma0.is_finite() && self.sigma0 > 0.0,
             "--sigma0 = {}: must be a positive fraction of each parameter's range",
             self.sigma0
@@ -211,7 +228,11 @@ impl OptimizeArgs {
                 candidates: self.select,
                 trials: self.select_trials,
             }),
-            stop: Default::default(),
+            stop: optim::StopRules {
+                max_generations: self.max_generations,
+                target_fitness: self.target_fitness,
+                stagnation: self.stagnation,
+            },
             report_trials: self.report_trials,
             threads: self.threads,
             out: self.out.clone(),
