@@ -9,6 +9,8 @@
 //! * [`selection`] — the selection stage after the budget.
 //! * [`stats`] — Table 11 statistics and the per-trial CSV.
 //! * [`run`] — an optimization run, its directory layout, resume rules and provenance.
+//! * [`report`] — the report of a run: charts (PNG, SVG) and report.md with the paper's tables.
+//! * [`reproduce`] — the paper's study on our models and reproduction.md.
 //! * [`evaluate`](mod@evaluate) — N independent trials of one walk.
 //! * [`walks`] — resolving GAIT and robot arguments, transfer adjustments.
 //!
@@ -34,6 +36,8 @@ pub mod config;
 pub mod evaluate;
 pub mod objective;
 pub mod protocol;
+pub mod report;
+pub mod reproduce;
 pub mod run;
 pub mod selection;
 pub mod space;

@@ -87,7 +87,7 @@ pub fn write_outputs(
         write_atomic(&tdir.join(format!("trial_{i:03}.csv")), &t.to_csv())?;
     }
     let settle = ExperimentConfig::default().settle_s;
-    super::report::xy_chart(title, results, settle).write(&dir.join("xy"))?;
+    study::report::xy_chart(title, results, settle).write(&dir.join("xy"))?;
     Ok(())
 }
 

@@ -241,7 +241,7 @@ impl OptimizeArgs {
 }
 
 /// Progress: a bar on a terminal, one log line per generation otherwise.
-struct Progress {
+pub struct Progress {
     bar: Option<ProgressBar>,
     budget: usize,
     started: Instant,
@@ -296,13 +296,8 @@ impl Observer for Progress {
     }
 }
 
-/// Runs `config` with a progress display and, when it finished and asks for one, the report.
-pub fn optimize(
-    config: &OptimizeConfig,
-    resume: bool,
-    quiet: bool,
-    stop: &AtomicBool,
-) -> Result<study::Outcome> {
+/// The progress display of a run of `config`.
+pub fn progress(config: &OptimizeConfig) -> Progress {
     let bar = std::io::stderr().is_terminal().then(|| {
         let b = ProgressBar::new(config.evals as u64);
         b.set_style(
@@ -313,12 +308,22 @@ pub fn optimize(
         );
         b
     });
-    let mut progress = Progress {
+    Progress {
         bar,
         budget: config.evals,
         started: Instant::now(),
         start_evals: 0,
-    };
+    }
+}
+
+/// Runs `config` with a progress display and, when it finished and asks for one, the report.
+pub fn optimize(
+    config: &OptimizeConfig,
+    resume: bool,
+    quiet: bool,
+    stop: &AtomicBool,
+) -> Result<study::Outcome> {
+    let mut progress = progress(config);
     let outcome = study::optimize(config, resume, stop, &mut [&mut progress])?;
     if !outcome.interrupted && config.report_trials > 0 {
         super::report::run(super::report::ReportArgs {
