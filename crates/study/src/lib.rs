@@ -12,6 +12,7 @@
 //! * [`report`] — the report of a run: charts (PNG, SVG) and report.md with the paper's tables.
 //! * [`reproduce`] — the paper's study on our models and reproduction.md.
 //! * [`evaluate`](mod@evaluate) — N independent trials of one walk.
+//! * [`export`] — joint tables and the RoboBASIC program for the real Robonova-I.
 //! * [`walks`] — resolving GAIT and robot arguments, transfer adjustments.
 //!
 //! Optimize a Robonova-I walk in a few lines (a tiny budget here; the paper used 1500):
@@ -34,6 +35,7 @@
 
 pub mod config;
 pub mod evaluate;
+pub mod export;
 pub mod objective;
 pub mod protocol;
 pub mod report;
