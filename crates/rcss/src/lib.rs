@@ -7,7 +7,8 @@
 //! * [`client`] — the agent port (init, beam, joint commands, syn) and the monitor port
 //!   (re-placing a robot between trials).
 //! * [`server`] — starting a server on loopback in its own directory and stopping it.
-//! * [`trial`] — the Table 11 protocol inside the server.
+//! * [`trial`] — the league plant: a robot connected to the server, playing the walk task.
+//! * [`evaluate`] — trials of a walk in a given server or one of our own.
 //!
 //! ```
 //! // A perception as the server sends it: S-expressions, any field order.
@@ -17,6 +18,7 @@
 //! ```
 
 pub mod client;
+pub mod evaluate;
 pub mod frame;
 pub mod perception;
 pub mod server;

@@ -5,9 +5,9 @@ use super::robot::load_robot;
 use super::util::load_gait;
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
-use rcss::{Server, Session, TrialSetup};
+use rcss::Server;
+use rcss::evaluate::{ServerAt, league_protocol, league_trials};
 use sim::experiment::{ExperimentConfig, RunResult, Trajectory};
-use sim::noise::stream;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 use study::TrialStats;
@@ -104,7 +104,7 @@ pub fn run(c: RcssCmd) -> Result<()> {
             anyhow::ensure!(a.seconds > 0.0, "--seconds must be positive");
             let cfg = ExperimentConfig {
                 walk_s: a.seconds,
-                ..league_config()
+                ..league_protocol()
             };
             let (results, robot) = trials(&a.robot, &a.gait, 1, a.seed, &cfg, &a.server)?;
             let r = results[0].0;
@@ -135,7 +135,7 @@ pub fn run(c: RcssCmd) -> Result<()> {
                 &a.gait,
                 a.trials,
                 a.seed,
-                &league_config(),
+                &league_protocol(),
                 &a.server,
             )?;
             if let Some(dir) = &a.out {
@@ -154,14 +154,6 @@ pub fn run(c: RcssCmd) -> Result<()> {
             )
         }
     }
-}
-
-/// The evaluation protocol inside the server: the paper's, with no pushes (the protocol cannot
-/// push a robot).
-fn league_config() -> ExperimentConfig {
-    let mut cfg = ExperimentConfig::default();
-    cfg.noise.push_rate = 0.0;
-    cfg
 }
 
 fn serve(a: ServeArgs) -> Result<()> {
@@ -195,7 +187,8 @@ fn serve(a: ServeArgs) -> Result<()> {
     Ok(())
 }
 
-/// Runs `n` trials of a gait on a league robot, in a given server or one of our own.
+/// Runs `n` trials of a gait on a league robot, in the server `--server` names or one of our own
+/// ([`rcss::evaluate::league_trials`]).
 pub fn trials(
     robot: &str,
     gait: &str,
@@ -212,8 +205,8 @@ pub fn trials(
     let robot = load_robot(robot)?;
     rcss::trial::league_model(&robot)?;
     let gait = load_gait(gait)?.gait();
-    let mut own = None;
-    let (agent, monitor) = match &server.server {
+    let at = match &server.server {
+        None => ServerAt::Own,
         Some(addr) => {
             let monitor = match &server.monitor {
                 Some(m) => m.clone(),
@@ -225,41 +218,13 @@ pub fn trials(
                     format!("{host}:{}", port + 1)
                 }
             };
-            (addr.clone(), monitor)
-        }
-        None => {
-            let s = Server::start(Duration::from_secs(60))?;
-            let addrs = (s.agent_addr(), s.monitor_addr());
-            own = Some(s);
-            addrs
-        }
-    };
-    let setup = TrialSetup {
-        timeout: Duration::from_secs_f64(server.timeout),
-        ..TrialSetup::default()
-    };
-    let mut session = Session::open(&robot, &agent, &monitor, setup)?;
-    let mut results = Vec::with_capacity(n);
-    for i in 0..n {
-        let mut rng = stream(seed, 0, i as u64);
-        let mut log = Trajectory::default();
-        let r = match session.run_trial(&gait, cfg, &mut rng, Some(&mut log)) {
-            Ok(r) => r,
-            Err(e) => {
-                // Our own server that died says why on its stderr.
-                if let Some(s) = own.as_mut()
-                    && !s.is_alive()
-                {
-                    anyhow::bail!("trial {i}: {e}; the server shut down: {}", s.crash_report());
-                }
-                return Err(anyhow::Error::new(e).context(format!("trial {i}")));
+            ServerAt::Addresses {
+                agent: addr.clone(),
+                monitor,
             }
-        };
-        results.push((r, log));
-    }
-    session.close();
-    if let Some(mut s) = own {
-        s.stop();
-    }
+        }
+    };
+    let timeout = Duration::from_secs_f64(server.timeout);
+    let results = league_trials(&robot, &gait, n, seed, cfg, &at, timeout)?;
     Ok((results, robot.name().to_string()))
 }
