@@ -37,9 +37,34 @@ pub fn find_server() -> Result<PathBuf, RcssError> {
     ))
 }
 
+/// The ports handed to this process's servers and not yet released. A port the system reports
+/// free is free only until a server binds it: two servers started at once (parallel tests, a
+/// program evaluating on several servers) could otherwise be handed the same port, and the second
+/// client would then join the first one's server.
+static RESERVED: Mutex<Vec<u16>> = Mutex::new(Vec::new());
+
+/// A free loopback port that no other server of this process holds, reserved until
+/// [`release_port`].
 fn free_port() -> Result<u16, RcssError> {
-    let l = TcpListener::bind((Ipv4Addr::LOCALHOST, 0)).map_err(RcssError::from_io)?;
-    Ok(l.local_addr().map_err(RcssError::from_io)?.port())
+    for _ in 0..1000 {
+        let l = TcpListener::bind((Ipv4Addr::LOCALHOST, 0)).map_err(RcssError::from_io)?;
+        let port = l.local_addr().map_err(RcssError::from_io)?.port();
+        let mut reserved = RESERVED.lock().unwrap_or_else(|e| e.into_inner());
+        if !reserved.contains(&port) {
+            reserved.push(port);
+            return Ok(port);
+        }
+    }
+    Err(RcssError::Server(
+        "no free loopback port that this process does not hold already".into(),
+    ))
+}
+
+fn release_port(port: u16) {
+    RESERVED
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .retain(|p| *p != port);
 }
 
 /// A running league server, stopped on drop.
@@ -58,10 +83,7 @@ impl Server {
     pub fn start(ready_timeout: Duration) -> Result<Server, RcssError> {
         let program = find_server()?;
         let agent_port = free_port()?;
-        let mut monitor_port = free_port()?;
-        while monitor_port == agent_port {
-            monitor_port = free_port()?;
-        }
+        let monitor_port = free_port().inspect_err(|_| release_port(agent_port))?;
         let dir =
             std::env::temp_dir().join(format!("tfswalk-rcss-{}-{agent_port}", std::process::id()));
         std::fs::create_dir_all(&dir).map_err(RcssError::from_io)?;
@@ -76,7 +98,11 @@ impl Server {
             .stdout(Stdio::piped())
             .stderr(Stdio::piped())
             .spawn()
-            .map_err(|e| RcssError::Server(format!("cannot start {}: {e}", program.display())))?;
+            .map_err(|e| {
+                release_port(agent_port);
+                release_port(monitor_port);
+                RcssError::Server(format!("cannot start {}: {e}", program.display()))
+            })?;
         let log = Arc::new(Mutex::new(Vec::new()));
         for pipe in [
             child
@@ -221,6 +247,8 @@ impl Server {
                 let _ = child.kill();
                 let _ = child.wait();
             }
+            release_port(self.agent_port);
+            release_port(self.monitor_port);
         }
         let _ = std::fs::remove_dir_all(&self.dir);
     }
