@@ -2,13 +2,28 @@
 //! of the μ = ⌊λ/2⌋ best, cumulative step-size adaptation, rank-one and rank-μ covariance updates,
 //! default population λ = 4 + ⌊3 ln D⌋; optional IPOP restarts (population doubled at each restart).
 //!
+//! **Covariance update.** The default is *active* CMA-ES, the reference implementation's default
+//! (the tutorial's Table 1 and eq. 46–47): all λ offspring get weights, the λ − μ worst negative
+//! ones, scaled by min(α_μ⁻, α_μeff⁻, α_posdef⁻) so the covariance stays positive definite, and
+//! each negative weight is rescaled by D / ‖C^{−1/2} y‖². `update = "classic"` keeps the rank-μ
+//! update with the μ positive weights only, with the constants and bound ranking of tfswalk's CMA-ES
+//! before 2026-12-16 (it reproduces the runs of that time bit for bit).
+//!
+//! **Termination** (active update; reported as the run's stop reason, or an IPOP restart when
+//! restarts are on; the classic update never terminates and restarts on its old rule):
+//! `tolfun` (the best values of the last 10 + ⌈30 D/λ⌉ generations and the current generation's
+//! values span less than 1e−11), `tolx` (σ·max(‖p_c‖∞, max √C_ii) < 1e−11 of the box),
+//! `stagnation` (over the last 100 + 100 D^1.5/λ generations, the median of the newest 30 % of
+//! generation bests is no better than that of the oldest 30 %) and `conditioncov` (cond(C) > 1e14).
+//!
 //! **Bound handling** (documented choice): the search runs in the box normalized to [0, 1]^D.
 //! Samples are drawn unbounded; each is evaluated at its projection onto the box, and ranked by
-//! f(projection) − α·‖u − projection‖² with α = 1000 (unit-box distance), so that points outside
-//! the box rank below their projections and the mean is pulled back without resampling.
+//! f(projection) − α·s·‖u − projection‖² with α = 1000 (unit-box distance) and s = 1 + the
+//! generation's spread of values (classic: s = 1), so that points outside the box rank below their
+//! projections and the mean is pulled back without resampling, on any scale of objective.
 //! The initial mean is uniform in the box (seeded), σ₀ = 0.3 of the box width.
 
-use crate::{BestSoFar, Bounds, Optimizer, sane};
+use crate::{BestSoFar, Bounds, Optimizer, Termination, sane};
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -29,6 +44,32 @@ pub struct CmaesConfig {
     pub max_restarts: usize,
     /// Penalty weight α of the bound handling (unit-box distance squared).
     pub bound_penalty: f64,
+    /// The covariance update: `active` (the reference's default) or `classic`.
+    pub update: CovarianceUpdate,
+}
+
+/// Which covariance update CMA-ES makes.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum CovarianceUpdate {
+    /// Active CMA-ES: negative weights for the worst offspring (the reference's default).
+    #[default]
+    Active,
+    /// The rank-μ update with the μ best only.
+    Classic,
+}
+
+impl std::str::FromStr for CovarianceUpdate {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "active" => Ok(CovarianceUpdate::Active),
+            "classic" => Ok(CovarianceUpdate::Classic),
+            _ => Err(format!(
+                "unknown covariance update '{s}' (expected active or classic)"
+            )),
+        }
+    }
 }
 
 impl Default for CmaesConfig {
@@ -39,6 +80,7 @@ impl Default for CmaesConfig {
             restarts: false,
             max_restarts: 9,
             bound_penalty: 1000.0,
+            update: CovarianceUpdate::Active,
         }
     }
 }
@@ -49,6 +91,13 @@ struct Constants {
     lambda: usize,
     mu: usize,
     weights: Vec<f64>,
+    /// Active CMA-ES: the λ − μ negative weights of the worst offspring, best first (empty for
+    /// the classic update).
+    #[serde(default)]
+    negative: Vec<f64>,
+    /// The reference implementation's constants and h_σ rule (active update) or the tutorial's.
+    #[serde(default)]
+    reference: bool,
     mueff: f64,
     cs: f64,
     ds: f64,
@@ -59,7 +108,7 @@ struct Constants {
 }
 
 impl Constants {
-    fn new(n: usize, lambda: usize) -> Constants {
+    fn new(n: usize, lambda: usize, update: CovarianceUpdate) -> Constants {
         let nf = n as f64;
         let mu = lambda / 2;
         let raw: Vec<f64> = (1..=mu)
@@ -68,16 +117,51 @@ impl Constants {
         let sum: f64 = raw.iter().sum();
         let weights: Vec<f64> = raw.iter().map(|w| w / sum).collect();
         let mueff = 1.0 / weights.iter().map(|w| w * w).sum::<f64>();
+        let reference = update == CovarianceUpdate::Active;
+        // The classic update keeps the tutorial's constants as tfswalk had them; the active one
+        // takes the reference implementation's (pycma 4) c_1 × min(1, λ/6), c_μ with its rank-μ
+        // offset 0.25 and its h_σ rule. c_σ stays the tutorial's (μ_eff + 2)/(D + μ_eff + 5):
+        // pycma's +3 measured 2 % more evaluations on the 10-D ellipsoid (docs/performance.md).
         let cs = (mueff + 2.0) / (nf + mueff + 5.0);
         let ds = 1.0 + 2.0 * (((mueff - 1.0) / (nf + 1.0)).sqrt() - 1.0).max(0.0) + cs;
         let cc = (4.0 + mueff / nf) / (nf + 4.0 + 2.0 * mueff / nf);
-        let c1 = 2.0 / ((nf + 1.3).powi(2) + mueff);
-        let cmu = (1.0 - c1).min(2.0 * (mueff - 2.0 + 1.0 / mueff) / ((nf + 2.0).powi(2) + mueff));
+        let c1 = if reference {
+            (lambda as f64 / 6.0).min(1.0)
+        } else {
+            1.0
+        } * 2.0
+            / ((nf + 1.3).powi(2) + mueff);
+        let offset = if reference { 0.25 } else { 0.0 };
+        let cmu = (1.0 - c1)
+            .min(2.0 * (offset + mueff - 2.0 + 1.0 / mueff) / ((nf + 2.0).powi(2) + mueff));
         let chi_n = nf.sqrt() * (1.0 - 1.0 / (4.0 * nf) + 1.0 / (21.0 * nf * nf));
+        let negative = match update {
+            CovarianceUpdate::Classic => Vec::new(),
+            CovarianceUpdate::Active => {
+                // w'_i for i = μ+1..λ (negative), scaled as in the tutorial's eq. 53.
+                let raw_neg: Vec<f64> = (mu + 1..=lambda)
+                    .map(|i| ((lambda as f64 + 1.0) / 2.0).ln() - (i as f64).ln())
+                    .collect();
+                let sum_neg: f64 = raw_neg.iter().map(|w| w.abs()).sum();
+                if sum_neg > 0.0 {
+                    let sq: f64 = raw_neg.iter().map(|w| w * w).sum();
+                    let mueff_neg = sum_neg * sum_neg / sq;
+                    let alpha_mu = 1.0 + c1 / cmu;
+                    let alpha_mueff = 1.0 + 2.0 * mueff_neg / (mueff + 2.0);
+                    let alpha_posdef = (1.0 - c1 - cmu) / (nf * cmu);
+                    let scale = alpha_mu.min(alpha_mueff).min(alpha_posdef) / sum_neg;
+                    raw_neg.iter().map(|w| w * scale).collect()
+                } else {
+                    Vec::new()
+                }
+            }
+        };
         Constants {
             lambda,
             mu,
             weights,
+            negative,
+            reference,
             mueff,
             cs,
             ds,
@@ -111,6 +195,12 @@ pub struct Cmaes {
     /// Restarts done so far.
     pub restarts: usize,
     recent_best: Vec<f64>,
+    /// The current generation's fitness values (for `tolfun`).
+    #[serde(default)]
+    last_values: Vec<f64>,
+    /// Why the search ended (without restarts), once it has.
+    #[serde(default)]
+    terminated: Option<Termination>,
     pending_u: Vec<DVector<f64>>,
     best: BestSoFar,
 }
@@ -126,7 +216,7 @@ impl Cmaes {
         let mut s = Cmaes {
             config,
             rng: ChaCha8Rng::seed_from_u64(seed),
-            k: Constants::new(n, lambda),
+            k: Constants::new(n, lambda, config.update),
             mean: DVector::zeros(n),
             sigma: config.sigma0,
             c: DMatrix::identity(n, n),
@@ -138,6 +228,8 @@ impl Cmaes {
             gen_since_restart: 0,
             restarts: 0,
             recent_best: Vec::new(),
+            last_values: Vec::new(),
+            terminated: None,
             pending_u: Vec::new(),
             best: BestSoFar::new(),
             bounds,
@@ -178,7 +270,7 @@ impl Cmaes {
 
     fn restart(&mut self, lambda: usize) {
         let n = self.bounds.dim();
-        self.k = Constants::new(n, lambda);
+        self.k = Constants::new(n, lambda, self.config.update);
         self.mean = DVector::from_fn(n, |_, _| self.rng.random::<f64>());
         self.sigma = self.config.sigma0;
         self.c = DMatrix::identity(n, n);
@@ -196,6 +288,8 @@ impl Cmaes {
             .collect()
     }
 
+    /// The classic update's restart rule (tfswalk before 2026-12-16): a tiny step, an
+    /// ill-conditioned covariance or flat generation bests.
     fn stalled(&self) -> bool {
         let n = self.bounds.dim() as f64;
         let max_sd = (0..self.c.nrows())
@@ -213,23 +307,90 @@ impl Cmaes {
         self.sigma * max_sd < 1e-12 || (dmax / dmin).powi(2) > 1e14 || flat
     }
 
+    /// The termination criterion that holds now, if any (see the module docs).
+    fn criterion(&self) -> Option<Termination> {
+        let n = self.bounds.dim() as f64;
+        let lambda = self.k.lambda as f64;
+        let dmax = self.d.max();
+        let dmin = self.d.min().max(1e-300);
+        if (dmax / dmin).powi(2) > 1e14 {
+            return Some(Termination::ConditionCov);
+        }
+        let max_sd = (0..self.c.nrows())
+            .map(|i| self.c[(i, i)].sqrt())
+            .fold(0.0, f64::max);
+        let max_pc = self.pc.iter().fold(0.0, |m: f64, v| m.max(v.abs()));
+        if self.sigma * max_sd.max(max_pc) < 1e-11 {
+            return Some(Termination::TolX);
+        }
+        let window = 10 + (30.0 * n / lambda).ceil() as usize;
+        if self.recent_best.len() >= window {
+            let tail = &self.recent_best[self.recent_best.len() - window..];
+            let values = tail
+                .iter()
+                .chain(&self.last_values)
+                .filter(|v| v.is_finite());
+            let hi = values.clone().copied().fold(f64::NEG_INFINITY, f64::max);
+            let lo = values.copied().fold(f64::INFINITY, f64::min);
+            if hi - lo < 1e-11 {
+                return Some(Termination::TolFun);
+            }
+        }
+        let stag = (100.0 + 100.0 * n.powf(1.5) / lambda).ceil() as usize;
+        if self.gen_since_restart as usize >= stag && self.recent_best.len() >= stag {
+            let h = &self.recent_best[self.recent_best.len() - stag..];
+            let part = (0.3 * stag as f64).ceil() as usize;
+            let median = |v: &[f64]| {
+                let mut v = v.to_vec();
+                v.sort_by(f64::total_cmp);
+                v[v.len() / 2]
+            };
+            // Maximizing: the newest bests' median no higher than the oldest ones'.
+            if median(&h[h.len() - part..]) <= median(&h[..part]) {
+                return Some(Termination::Stagnation);
+            }
+        }
+        None
+    }
+
     fn update(&mut self, fitness: &[f64]) {
         let n = self.bounds.dim();
         let k = self.k.clone();
         // Rank by penalized fitness, best first.
+        let finite: Vec<f64> = fitness
+            .iter()
+            .map(|f| sane(*f))
+            .filter(|f| f.is_finite())
+            .collect();
+        let spread = finite.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+            - finite.iter().copied().fold(f64::INFINITY, f64::min);
+        // The reference constants scale the penalty by the generation's spread of values, so that
+        // it weighs the same whatever the objective's scale (an absolute α lets a mean outside the
+        // box drift on a badly scaled, rotated function); classic keeps the absolute α.
+        let scale = if k.reference && spread.is_finite() {
+            1.0 + spread
+        } else {
+            1.0
+        };
         let scored: Vec<f64> = self
             .pending_u
             .iter()
             .zip(fitness)
             .map(|(u, f)| {
                 let dist2: f64 = u.iter().map(|v| (v - v.clamp(0.0, 1.0)).powi(2)).sum();
-                sane(*f) - self.config.bound_penalty * dist2
+                sane(*f) - self.config.bound_penalty * dist2 * scale
             })
             .collect();
         let mut order: Vec<usize> = (0..scored.len()).collect();
         order.sort_by(|a, b| scored[*b].total_cmp(&scored[*a]));
         let ys: Vec<DVector<f64>> = order[..k.mu]
             .iter()
+            .map(|&i| (&self.pending_u[i] - &self.mean) / self.sigma)
+            .collect();
+        // Active CMA-ES: the worst λ − μ steps, worst last, for the negative weights.
+        let ys_neg: Vec<DVector<f64>> = order[k.mu..]
+            .iter()
+            .take(k.negative.len())
             .map(|&i| (&self.pending_u[i] - &self.mean) / self.sigma)
             .collect();
         let mut yw = DVector::zeros(n);
@@ -243,8 +404,13 @@ impl Cmaes {
         self.ps = &self.ps * (1.0 - k.cs) + c_inv_sqrt_yw * (k.cs * (2.0 - k.cs) * k.mueff).sqrt();
         self.gen_since_restart += 1;
         let ps_norm = self.ps.norm();
-        let hsig = ps_norm / (1.0 - (1.0 - k.cs).powi(2 * self.gen_since_restart as i32)).sqrt()
-            < (1.4 + 2.0 / (n as f64 + 1.0)) * k.chi_n;
+        let correction = 1.0 - (1.0 - k.cs).powi(2 * self.gen_since_restart as i32);
+        let hsig = if k.reference {
+            // pycma: ‖p_σ‖² / correction / n − 1 < 1 + 4 / (n + 1).
+            ps_norm * ps_norm / correction / n as f64 - 1.0 < 1.0 + 4.0 / (n as f64 + 1.0)
+        } else {
+            ps_norm / correction.sqrt() < (1.4 + 2.0 / (n as f64 + 1.0)) * k.chi_n
+        };
         let h = if hsig { 1.0 } else { 0.0 };
         self.pc = &self.pc * (1.0 - k.cc) + &yw * (h * (k.cc * (2.0 - k.cc) * k.mueff).sqrt());
         let delta = (1.0 - h) * k.cc * (2.0 - k.cc);
@@ -252,7 +418,16 @@ impl Cmaes {
         for (w, y) in k.weights.iter().zip(&ys) {
             rank_mu += (y * y.transpose()) * *w;
         }
-        self.c = &self.c * (1.0 + k.c1 * delta - k.c1 - k.cmu)
+        // Negative weights, each rescaled by n / ‖C^{-1/2} y‖² (the tutorial's w°).
+        let mut weight_sum = 1.0;
+        for (w, y) in k.negative.iter().zip(&ys_neg) {
+            let z = dinv.component_mul(&(self.b.transpose() * y));
+            let norm2 = z.norm_squared().max(1e-300);
+            let w0 = *w * n as f64 / norm2;
+            rank_mu += (y * y.transpose()) * w0;
+            weight_sum += *w;
+        }
+        self.c = &self.c * (1.0 + k.c1 * delta - k.c1 - k.cmu * weight_sum)
             + (&self.pc * self.pc.transpose()) * k.c1
             + rank_mu * k.cmu;
         self.sigma *= ((k.cs / k.ds) * (ps_norm / k.chi_n - 1.0)).exp();
@@ -267,10 +442,22 @@ impl Cmaes {
             self.recent_best.remove(0);
         }
         self.generation += 1;
-        if self.config.restarts && self.restarts < self.config.max_restarts && self.stalled() {
-            self.restarts += 1;
-            let lambda = self.k.lambda * 2;
-            self.restart(lambda);
+        self.last_values = fitness.iter().map(|f| sane(*f)).collect();
+        if !k.reference {
+            // Classic: restarts as before 2026-12-16, and no termination.
+            if self.config.restarts && self.restarts < self.config.max_restarts && self.stalled() {
+                self.restarts += 1;
+                let lambda = self.k.lambda * 2;
+                self.restart(lambda);
+            }
+        } else if let Some(why) = self.criterion() {
+            if self.config.restarts && self.restarts < self.config.max_restarts {
+                self.restarts += 1;
+                let lambda = self.k.lambda * 2;
+                self.restart(lambda);
+            } else {
+                self.terminated = Some(why);
+            }
         }
     }
 }
@@ -318,6 +505,10 @@ impl Optimizer for Cmaes {
 
     fn bounds(&self) -> &Bounds {
         &self.bounds
+    }
+
+    fn termination(&self) -> Option<Termination> {
+        self.terminated
     }
 }
 
@@ -367,5 +558,103 @@ mod tests {
         }
         assert!(c.restarts > 0);
         assert_eq!(c.population(), 2 * lambda0);
+    }
+
+    fn constants(n: usize) -> Constants {
+        let lambda = 4 + (3.0 * (n as f64).ln()).floor() as usize;
+        Constants::new(n, lambda, CovarianceUpdate::Active)
+    }
+
+    #[test]
+    fn active_strategy_parameters_follow_the_published_formulas() {
+        for n in [2usize, 5, 10, 40] {
+            let k = constants(n);
+            let nf = n as f64;
+            let lambda = k.lambda as f64;
+            assert_eq!(k.lambda, 4 + (3.0 * nf.ln()).floor() as usize);
+            assert_eq!(k.mu, k.lambda / 2);
+            // Positive weights sum to one; μ_eff from them.
+            let sum: f64 = k.weights.iter().sum();
+            assert!((sum - 1.0).abs() < 1e-12, "n = {n}");
+            let mueff = 1.0 / k.weights.iter().map(|w| w * w).sum::<f64>();
+            assert!((k.mueff - mueff).abs() < 1e-12);
+            let c1 = (lambda / 6.0).min(1.0) * 2.0 / ((nf + 1.3).powi(2) + mueff);
+            let cmu = (1.0 - c1)
+                .min(2.0 * (0.25 + mueff - 2.0 + 1.0 / mueff) / ((nf + 2.0).powi(2) + mueff));
+            assert!(
+                (k.c1 - c1).abs() < 1e-15 && (k.cmu - cmu).abs() < 1e-15,
+                "n = {n}"
+            );
+            let cs = (mueff + 2.0) / (nf + mueff + 5.0);
+            assert!((k.cs - cs).abs() < 1e-15);
+            assert!(
+                (k.ds - (1.0 + 2.0 * (((mueff - 1.0) / (nf + 1.0)).sqrt() - 1.0).max(0.0) + cs))
+                    .abs()
+                    < 1e-15
+            );
+            assert!((k.cc - (4.0 + mueff / nf) / (nf + 4.0 + 2.0 * mueff / nf)).abs() < 1e-15);
+            // Negative weights: λ − μ of them (one may be zero for odd λ), summing to
+            // −min(1 + c1/cμ, 1 + 2 μ_eff⁻/(μ_eff + 2), (1 − c1 − cμ)/(n cμ)).
+            assert_eq!(k.negative.len(), k.lambda - k.mu);
+            assert!(k.negative.iter().all(|w| *w <= 0.0));
+            let raw: Vec<f64> = (k.mu + 1..=k.lambda)
+                .map(|i| ((lambda + 1.0) / 2.0).ln() - (i as f64).ln())
+                .collect();
+            let sneg: f64 = raw.iter().map(|w| w.abs()).sum();
+            let mueff_neg = sneg * sneg / raw.iter().map(|w| w * w).sum::<f64>();
+            let want = (1.0 + c1 / cmu)
+                .min(1.0 + 2.0 * mueff_neg / (mueff + 2.0))
+                .min((1.0 - c1 - cmu) / (nf * cmu));
+            let got: f64 = -k.negative.iter().sum::<f64>();
+            assert!((got - want).abs() < 1e-12, "n = {n}: {got} vs {want}");
+        }
+        // The classic update has no negative weights.
+        assert!(
+            Constants::new(10, 10, CovarianceUpdate::Classic)
+                .negative
+                .is_empty()
+        );
+    }
+
+    #[test]
+    fn active_updates_keep_the_covariance_positive_definite() {
+        let mut c = Cmaes::new(CmaesConfig::default(), Bounds::cube(10, -5.0, 5.0), 8);
+        for _ in 0..400 {
+            let xs = c.ask();
+            let f: Vec<f64> = xs
+                .iter()
+                .map(|x| -Function::RotatedEllipsoid.eval(x))
+                .collect();
+            c.tell(&xs, &f);
+            let eig = SymmetricEigen::new(c.c.clone());
+            assert!(eig.eigenvalues.min() > 0.0, "{}", eig.eigenvalues);
+            if c.termination().is_some() {
+                break;
+            }
+        }
+    }
+
+    #[test]
+    fn each_termination_criterion_fires_on_its_case() {
+        let fresh = || Cmaes::new(CmaesConfig::default(), Bounds::cube(4, -1.0, 1.0), 1);
+        assert_eq!(fresh().criterion(), None);
+        let mut c = fresh();
+        c.d[0] = 1e-8;
+        assert_eq!(c.criterion(), Some(Termination::ConditionCov));
+        let mut c = fresh();
+        c.sigma = 1e-13;
+        assert_eq!(c.criterion(), Some(Termination::TolX));
+        let mut c = fresh();
+        c.recent_best = vec![2.5; 100];
+        c.last_values = vec![2.5; c.population()];
+        assert_eq!(c.criterion(), Some(Termination::TolFun));
+        let mut c = fresh();
+        // Generation bests that get worse over the stagnation window.
+        c.recent_best = (0..1000).map(|i| -(i as f64)).collect();
+        c.gen_since_restart = 1000;
+        assert_eq!(c.criterion(), Some(Termination::Stagnation));
+        // Improving bests are not stagnation.
+        c.recent_best = (0..1000).map(|i| i as f64).collect();
+        assert_eq!(c.criterion(), None);
     }
 }

@@ -14,6 +14,8 @@ pub enum Function {
     Rastrigin,
     /// Σ 10^{6 (i−1)/(D−1)} x_i² (condition number 10⁶).
     Ellipsoid,
+    /// The ellipsoid of R·x, R a fixed random rotation per dimension (not separable).
+    RotatedEllipsoid,
 }
 
 impl FromStr for Function {
@@ -24,8 +26,10 @@ impl FromStr for Function {
             "rosenbrock" => Ok(Function::Rosenbrock),
             "rastrigin" => Ok(Function::Rastrigin),
             "ellipsoid" => Ok(Function::Ellipsoid),
+            "rotated-ellipsoid" => Ok(Function::RotatedEllipsoid),
             _ => Err(format!(
-                "unknown function '{s}' (expected sphere, rosenbrock, rastrigin or ellipsoid)"
+                "unknown function '{s}' (expected sphere, rosenbrock, rastrigin, ellipsoid or \
+                 rotated-ellipsoid)"
             )),
         }
     }
@@ -39,6 +43,7 @@ impl Function {
             Function::Rosenbrock => "rosenbrock",
             Function::Rastrigin => "rastrigin",
             Function::Ellipsoid => "ellipsoid",
+            Function::RotatedEllipsoid => "rotated-ellipsoid",
         }
     }
 
@@ -64,22 +69,56 @@ impl Function {
                         .map(|v| v * v - 10.0 * (2.0 * PI * v).cos())
                         .sum::<f64>()
             }
-            Function::Ellipsoid => {
-                let n = x.len();
-                x.iter()
-                    .enumerate()
-                    .map(|(i, v)| {
-                        let e = if n > 1 {
-                            6.0 * i as f64 / (n - 1) as f64
-                        } else {
-                            0.0
-                        };
-                        10f64.powf(e) * v * v
-                    })
-                    .sum()
+            Function::Ellipsoid => ellipsoid(x),
+            Function::RotatedEllipsoid => {
+                let r = rotation(x.len());
+                let y: Vec<f64> = r
+                    .iter()
+                    .map(|row| row.iter().zip(x).map(|(a, b)| a * b).sum())
+                    .collect();
+                ellipsoid(&y)
             }
         }
     }
+}
+
+fn ellipsoid(x: &[f64]) -> f64 {
+    let n = x.len();
+    x.iter()
+        .enumerate()
+        .map(|(i, v)| {
+            let e = if n > 1 {
+                6.0 * i as f64 / (n - 1) as f64
+            } else {
+                0.0
+            };
+            10f64.powf(e) * v * v
+        })
+        .sum()
+}
+
+/// A fixed orthogonal matrix for dimension `n`: Gram–Schmidt of a Gaussian matrix drawn from a
+/// generator seeded by `n`, so every run and machine rotates the same way.
+pub fn rotation(n: usize) -> Vec<Vec<f64>> {
+    use rand::{RngExt, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0x726f_7461_7465 ^ n as u64);
+    let mut rows: Vec<Vec<f64>> = Vec::with_capacity(n);
+    while rows.len() < n {
+        let mut v: Vec<f64> = (0..n)
+            .map(|_| rng.sample::<f64, _>(rand_distr::StandardNormal))
+            .collect();
+        for r in &rows {
+            let dot: f64 = r.iter().zip(&v).map(|(a, b)| a * b).sum();
+            for (vi, ri) in v.iter_mut().zip(r) {
+                *vi -= dot * ri;
+            }
+        }
+        let norm = v.iter().map(|a| a * a).sum::<f64>().sqrt();
+        if norm > 1e-8 {
+            rows.push(v.iter().map(|a| a / norm).collect());
+        }
+    }
+    rows
 }
 
 #[cfg(test)]
@@ -92,6 +131,25 @@ mod tests {
         assert!(Function::Rastrigin.eval(&[0.0; 5]).abs() < 1e-12);
         assert_eq!(Function::Ellipsoid.eval(&[0.0; 5]), 0.0);
         assert!(Function::Ellipsoid.eval(&[0.0, 0.0, 1.0]) == 1e6);
+        assert_eq!(Function::RotatedEllipsoid.eval(&[0.0; 5]), 0.0);
+    }
+
+    #[test]
+    fn the_rotation_is_orthogonal_and_fixed() {
+        let r = rotation(6);
+        for i in 0..6 {
+            for j in 0..6 {
+                let dot: f64 = (0..6).map(|k| r[i][k] * r[j][k]).sum();
+                assert!((dot - if i == j { 1.0 } else { 0.0 }).abs() < 1e-12);
+            }
+        }
+        assert_eq!(r, rotation(6));
+        // Not separable: the rotated ellipsoid differs from the plain one off the axes.
+        let x = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+        assert_ne!(
+            Function::RotatedEllipsoid.eval(&x),
+            Function::Ellipsoid.eval(&x)
+        );
     }
 }
 
@@ -115,13 +173,31 @@ pub fn benchmark(
     evals: usize,
     seed: u64,
 ) -> BenchResult {
+    benchmark_with(
+        f,
+        dim,
+        &crate::OptimizerConfig::default_for(algo),
+        evals,
+        seed,
+    )
+}
+
+/// [`benchmark`] with the optimizer's settings given (e.g. CMA-ES with IPOP restarts). The run
+/// also ends when the optimizer terminates.
+pub fn benchmark_with(
+    f: Function,
+    dim: usize,
+    config: &crate::OptimizerConfig,
+    evals: usize,
+    seed: u64,
+) -> BenchResult {
     use crate::Optimizer;
     let (lo, hi) = f.domain();
-    let mut opt = crate::AnyOptimizer::new(algo, crate::Bounds::cube(dim, lo, hi), seed);
+    let mut opt = config.build(crate::Bounds::cube(dim, lo, hi), seed);
     let mut spent = 0;
     let mut best = f64::INFINITY;
     let mut reached = None;
-    while spent < evals && reached.is_none() {
+    while spent < evals && reached.is_none() && opt.termination().is_none() {
         let batch = opt.ask();
         let values: Vec<f64> = batch
             .iter()

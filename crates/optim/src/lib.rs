@@ -36,7 +36,7 @@ pub mod pso;
 pub mod runner;
 
 pub use bounds::{Bounds, BoundsError};
-pub use cmaes::{Cmaes, CmaesConfig};
+pub use cmaes::{Cmaes, CmaesConfig, CovarianceUpdate};
 pub use ga::{Ga, GaConfig};
 pub use pso::{Pso, PsoConfig};
 pub use runner::{
@@ -60,6 +60,37 @@ pub trait Optimizer {
     fn best(&self) -> Option<(&[f64], f64)>;
     /// The search box.
     fn bounds(&self) -> &Bounds;
+    /// Why the optimizer considers its search over (a termination criterion), if it does; the
+    /// runner then stops with [`StopReason::Terminated`]. Default: never.
+    fn termination(&self) -> Option<Termination> {
+        None
+    }
+}
+
+/// An optimizer's own termination criteria (pycma's names).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Termination {
+    /// The recent function values span less than the tolerance.
+    TolFun,
+    /// The search distribution is smaller than the tolerance in every coordinate.
+    TolX,
+    /// The recent bests have not improved on older ones.
+    Stagnation,
+    /// The covariance matrix's condition number exceeds 1e14.
+    ConditionCov,
+}
+
+impl Termination {
+    /// The criterion's name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Termination::TolFun => "tolfun",
+            Termination::TolX => "tolx",
+            Termination::Stagnation => "stagnation",
+            Termination::ConditionCov => "conditioncov",
+        }
+    }
 }
 
 /// Which algorithm, by its command-line name.
@@ -256,6 +287,9 @@ impl Optimizer for AnyOptimizer {
     }
     fn bounds(&self) -> &Bounds {
         self.inner().bounds()
+    }
+    fn termination(&self) -> Option<Termination> {
+        self.inner().termination()
     }
 }
 

@@ -72,6 +72,8 @@ pub enum StopReason {
     Target,
     /// The best fitness did not improve for [`StopRules::stagnation`] generations.
     Stagnation,
+    /// The optimizer's own termination criterion ([`Optimizer::termination`]).
+    Terminated(crate::Termination),
 }
 
 impl StopReason {
@@ -198,6 +200,9 @@ impl Runner {
             }
             if let Some(r) = self.rules.check(state) {
                 break r;
+            }
+            if let Some(t) = optimizer.termination() {
+                break StopReason::Terminated(t);
             }
             if stop.load(Ordering::SeqCst) {
                 break StopReason::Interrupted;

@@ -185,8 +185,12 @@ fn an_injected_point_is_evaluated_and_learned_by_every_algorithm() {
 #[test]
 fn stopping_rules_end_a_run_before_its_budget() {
     let run = |rules: StopRules| {
-        let mut opt =
-            OptimizerConfig::default_for(Algo::Cmaes).build(Bounds::cube(2, -5.0, 5.0), 4);
+        // The classic update never terminates by itself: only the runner's rules end the run.
+        let classic = OptimizerConfig::Cmaes(optim::CmaesConfig {
+            update: optim::CovarianceUpdate::Classic,
+            ..Default::default()
+        });
+        let mut opt = classic.build(Bounds::cube(2, -5.0, 5.0), 4);
         let mut state = RunState::default();
         let r = Runner::new(100_000)
             .with_rules(rules)
@@ -245,4 +249,22 @@ fn optimizer_settings_come_from_a_serde_config_with_unknown_fields_refused() {
     let a = c.build(Bounds::cube(2, 0.0, 1.0), 5).ask();
     let b = c.build(Bounds::cube(2, 0.0, 1.0), 5).ask();
     assert_eq!(a, b);
+}
+
+#[test]
+fn an_optimizer_that_terminates_ends_the_run_with_its_reason() {
+    // A constant objective: CMA-ES's tolfun fires after its history window.
+    let mut opt = OptimizerConfig::default_for(Algo::Cmaes).build(Bounds::cube(3, -1.0, 1.0), 2);
+    let mut state = RunState::default();
+    let r = Runner::new(1_000_000)
+        .run(
+            &mut opt,
+            &mut state,
+            |b, _| vec![1.0; b.len()],
+            &mut [],
+            &AtomicBool::new(false),
+        )
+        .unwrap();
+    assert_eq!(r, StopReason::Terminated(optim::Termination::TolFun));
+    assert!(state.evaluations < 1000, "{}", state.evaluations);
 }

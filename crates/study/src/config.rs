@@ -250,6 +250,11 @@ impl OptimizeConfig {
                 s += &format!(" --transfer-protocol {}", p.display());
             }
         }
+        if let OptimizerConfig::Cmaes(c) = &self.optimizer
+            && c.update == optim::CovarianceUpdate::Classic
+        {
+            s += " --cmaes-update classic";
+        }
         if let Some(i) = &self.init {
             s += &format!(" --init {i}");
             if let OptimizerConfig::Cmaes(c) = &self.optimizer {

@@ -248,3 +248,72 @@ fn a_stopping_rule_ends_a_run_before_its_budget() {
     // CMA-ES on the AM walk: λ = 4 + ⌊3 ln 9⌋ = 10 per generation.
     assert_eq!(summary["evaluations"], 20);
 }
+
+#[test]
+fn classic_cmaes_reproduces_the_runs_before_active_cmaes_became_the_default() {
+    // `tfswalk optimize --robot robonova --model am --algo cmaes --evals 60 --runs 1 --seed 5`
+    // with the binary of commit ca2de43 (before active CMA-ES): best fitness -49.85042211835873.
+    let dir = tmp("classic");
+    let run = dir.join("run");
+    let out = ok(&[
+        "optimize",
+        "--algo",
+        "cmaes",
+        "--cmaes-update",
+        "classic",
+        "--model",
+        "am",
+        "--evals",
+        "60",
+        "--runs",
+        "1",
+        "--seed",
+        "5",
+        "--report-trials",
+        "0",
+        "--json",
+        "--out",
+        run.to_str().unwrap(),
+    ]);
+    let summary: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    assert_eq!(summary["best_fitness"], -49.85042211835873);
+    let g: serde_json::Value = serde_json::from_str(&read(&run.join("best_gait.json"))).unwrap();
+    assert!(
+        g["provenance"]["command"]
+            .as_str()
+            .unwrap()
+            .contains("--cmaes-update classic")
+    );
+}
+
+#[test]
+fn optim_bench_reports_medians_over_seeds() {
+    let out = ok(&[
+        "optim",
+        "bench",
+        "--function",
+        "rotated-ellipsoid",
+        "--dim",
+        "4",
+        "--algo",
+        "cmaes",
+        "--seeds",
+        "3",
+        "--json",
+    ]);
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    assert_eq!(v["seeds"], 3);
+    assert_eq!(v["per_seed_evals_to_1e-8"].as_array().unwrap().len(), 3);
+    assert_eq!(v["reached"], 3);
+    let o = tfswalk(&[
+        "optim",
+        "bench",
+        "--function",
+        "sphere",
+        "--algo",
+        "pso",
+        "--ipop",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("--ipop"), "{err}");
+}

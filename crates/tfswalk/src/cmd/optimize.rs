@@ -22,7 +22,7 @@ use std::time::Instant;
 use study::{OptimizeConfig, Selection, TransferLeg};
 
 /// Flags that describe the run and so cannot be combined with `--config FILE`.
-const RUN_FLAGS: [&str; 23] = [
+const RUN_FLAGS: [&str; 24] = [
     "robot",
     "space",
     "model",
@@ -46,6 +46,7 @@ const RUN_FLAGS: [&str; 23] = [
     "max_generations",
     "target_fitness",
     "stagnation",
+    "cmaes_update",
 ];
 
 /// `tfswalk optimize` flags.
@@ -122,6 +123,11 @@ pub struct OptimizeArgs {
     /// CMA-ES initial step size, as a fraction of each parameter's range.
     #[arg(long, default_value_t = 0.3)]
     pub sigma0: f64,
+    /// CMA-ES's covariance update: active (the reference implementation's default, with its
+    /// termination criteria) or classic (tfswalk's CMA-ES before 2026-12-16, which made the
+    /// learned walks: it reproduces their runs bit for bit).
+    #[arg(long, default_value = "active", value_name = "UPDATE")]
+    pub cmaes_update: optim::CovarianceUpdate,
     /// Stop after this many generations in all (a stopping rule beside the budget).
     #[arg(long, value_name = "N")]
     pub max_generations: Option<usize>,
@@ -201,6 +207,7 @@ impl OptimizeArgs {
         let optimizer = match study::run::optimizer_for(self.algo, &robot) {
             OptimizerConfig::Cmaes(c) => OptimizerConfig::Cmaes(optim::CmaesConfig {
                 sigma0: self.sigma0,
+                update: self.cmaes_update,
                 ..c
             }),
             other => other,
