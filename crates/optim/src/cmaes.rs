@@ -46,6 +46,39 @@ pub struct CmaesConfig {
     pub bound_penalty: f64,
     /// The covariance update: `active` (the reference's default) or `classic`.
     pub update: CovarianceUpdate,
+    /// Uncertainty handling (UH-CMA-ES) for noisy objectives: `off` (default) or `uh`.
+    pub noise_handling: NoiseHandling,
+    /// UH-CMA-ES: the most evaluations averaged (median) into one candidate's value.
+    pub max_evaluations: usize,
+}
+
+/// Uncertainty handling for noisy objectives.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum NoiseHandling {
+    /// None: every candidate evaluated once.
+    #[default]
+    Off,
+    /// UH-CMA-ES (Hansen, Niederberger, Guzzella & Koumoutsakos, IEEE TEC 2009), as the
+    /// reference implementation's `NoiseHandler` measures it: each generation re-evaluates
+    /// λ_reev = 2 + λ/20 candidates (probabilistic rounding; the first ones, a random subset),
+    /// measures how far their ranks move among the 2λ values against the θ = 0.5 percentile of
+    /// chance moves and smooths it (c = 0.3). When the measure is positive, σ and the number of
+    /// evaluations per candidate (their median is its value; at most `max_evaluations`) are
+    /// multiplied by 1 + 2/(D + 10); otherwise the evaluations shrink by that factor^(−1/4), down to
+    /// one. Re-evaluated candidates are ranked by the mean of their two values.
+    Uh,
+}
+
+impl std::str::FromStr for NoiseHandling {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "off" | "none" => Ok(NoiseHandling::Off),
+            "uh" => Ok(NoiseHandling::Uh),
+            _ => Err(format!("unknown noise handling '{s}' (expected off or uh)")),
+        }
+    }
 }
 
 /// Which covariance update CMA-ES makes.
@@ -81,6 +114,8 @@ impl Default for CmaesConfig {
             max_restarts: 9,
             bound_penalty: 1000.0,
             update: CovarianceUpdate::Active,
+            noise_handling: NoiseHandling::Off,
+            max_evaluations: 10,
         }
     }
 }
@@ -201,6 +236,18 @@ pub struct Cmaes {
     /// Why the search ended (without restarts), once it has.
     #[serde(default)]
     terminated: Option<Termination>,
+    /// UH-CMA-ES: how many of this generation's candidates were asked twice (the first ones).
+    #[serde(default)]
+    reevaluated: usize,
+    /// UH-CMA-ES: the smoothed rank-change measure (positive: the noise dominates the ranking).
+    #[serde(default)]
+    pub noise_level: f64,
+    /// UH-CMA-ES: evaluations per candidate (its integer part is used), adapted.
+    #[serde(default = "one_evaluation")]
+    pub evaluations: f64,
+    /// UH-CMA-ES: the evaluations per candidate of the batch in flight.
+    #[serde(default)]
+    repeats: usize,
     pending_u: Vec<DVector<f64>>,
     best: BestSoFar,
 }
@@ -230,6 +277,10 @@ impl Cmaes {
             recent_best: Vec::new(),
             last_values: Vec::new(),
             terminated: None,
+            reevaluated: 0,
+            noise_level: 0.0,
+            evaluations: 1.0,
+            repeats: 1,
             pending_u: Vec::new(),
             best: BestSoFar::new(),
             bounds,
@@ -353,6 +404,44 @@ impl Cmaes {
         None
     }
 
+    /// The reference's rank-change measure of UH-CMA-ES: `fitness` the λ first values (maximized),
+    /// `pairs` the re-evaluated candidates with their second value.
+    fn measure_noise(&mut self, fitness: &[f64], pairs: &[(usize, f64)]) {
+        if pairs.is_empty() {
+            return;
+        }
+        let lam = fitness.len();
+        // Ranks (0 = best) of the 2λ values: the λ first ones, then the re-evaluated ones' second
+        // values in their places (the others repeat their first value).
+        let mut second: Vec<f64> = fitness.iter().map(|f| sane(*f)).collect();
+        for (j, v) in pairs {
+            second[*j] = *v;
+        }
+        let all: Vec<f64> = fitness.iter().map(|f| sane(*f)).chain(second).collect();
+        let mut order: Vec<usize> = (0..all.len()).collect();
+        order.sort_by(|a, b| all[*b].total_cmp(&all[*a]).then(a.cmp(b)));
+        let mut rank = vec![0usize; all.len()];
+        for (r, &i) in order.iter().enumerate() {
+            rank[i] = r;
+        }
+        let theta = 0.5;
+        let mut s = 0.0;
+        for (j, _) in pairs {
+            let (r0, r1) = (rank[*j] as f64, rank[lam + *j] as f64);
+            let delta = r0 - r1 - (r0 - r1).signum();
+            // The θ-percentile of the rank moves chance alone makes, from each of the two ranks.
+            let limit = |own: f64, other: f64| {
+                let at = own + 1.0 - if own > other { 1.0 } else { 0.0 };
+                let moves: Vec<f64> = (1..2 * lam).map(|r| (r as f64 - at).abs()).collect();
+                percentile(moves, theta * 50.0)
+            };
+            let limits = 0.5 * (limit(r0, r1) + limit(r1, r0));
+            s += delta.abs() - limits.max(1.0);
+        }
+        s /= pairs.len() as f64;
+        self.noise_level += 0.3 * (s - self.noise_level);
+    }
+
     fn update(&mut self, fitness: &[f64]) {
         let n = self.bounds.dim();
         let k = self.k.clone();
@@ -463,6 +552,8 @@ impl Cmaes {
 }
 
 impl Optimizer for Cmaes {
+    /// With uncertainty handling, the batch is the λ samples followed by a second copy of the
+    /// first λ_reev of them (evaluated with their own noise).
     fn ask(&mut self) -> Vec<Vec<f64>> {
         let n = self.bounds.dim();
         self.pending_u = (0..self.k.lambda)
@@ -471,18 +562,72 @@ impl Optimizer for Cmaes {
                 &self.mean + (&self.b * self.d.component_mul(&z)) * self.sigma
             })
             .collect();
-        self.pending_u.iter().map(|u| self.to_box(u)).collect()
+        let points: Vec<Vec<f64>> = self.pending_u.iter().map(|u| self.to_box(u)).collect();
+        self.reevaluated = 0;
+        self.repeats = 1;
+        if self.config.noise_handling != NoiseHandling::Uh {
+            return points;
+        }
+        let want = 2.0 + self.k.lambda as f64 / 20.0;
+        let extra = usize::from(want.fract() > self.rng.random::<f64>());
+        self.reevaluated = (want as usize + extra).min(self.k.lambda);
+        self.repeats = (self.evaluations as usize).max(1);
+        // Each candidate `repeats` times in a row, then the re-evaluated ones as often again.
+        let mut batch = Vec::with_capacity((self.k.lambda + self.reevaluated) * self.repeats);
+        for x in points.iter().chain(&points[..self.reevaluated]) {
+            for _ in 0..self.repeats {
+                batch.push(x.clone());
+            }
+        }
+        batch
     }
 
     /// A told point that is not the sample asked in its place (a caller's injected point) enters
     /// the update as that point, normalized to the unit box.
     fn tell(&mut self, points: &[Vec<f64>], fitness: &[f64]) {
+        let lambda = self.pending_u.len();
+        let k = self.repeats.max(1);
         assert_eq!(
             fitness.len(),
-            self.pending_u.len(),
+            (lambda + self.reevaluated) * k,
             "one fitness per sample"
         );
         assert_eq!(points.len(), fitness.len(), "one point per fitness");
+        // Repeated evaluations (UH-CMA-ES): each block of `k` is one value, its median; a block
+        // whose points differ (a caller's injected point) is told as its first point.
+        let (points, fitness): (Vec<Vec<f64>>, Vec<f64>) = if k == 1 {
+            (points.to_vec(), fitness.to_vec())
+        } else {
+            points
+                .chunks(k)
+                .zip(fitness.chunks(k))
+                .map(|(p, f)| {
+                    let same: Vec<f64> = p
+                        .iter()
+                        .zip(f)
+                        .filter(|(x, _)| **x == p[0])
+                        .map(|(_, v)| sane(*v))
+                        .collect();
+                    (p[0].clone(), percentile(same, 50.0))
+                })
+                .unzip()
+        };
+        let (points, fitness) = (points.as_slice(), fitness.as_slice());
+        // UH-CMA-ES: the pairs whose two points are still the same (a caller may have injected
+        // a point in place of a sample) measure the noise; their mean ranks them.
+        let told = fitness;
+        let mut fitness = told[..lambda].to_vec();
+        if self.reevaluated > 0 {
+            let pairs: Vec<(usize, f64)> = (0..self.reevaluated)
+                .filter(|&j| points[lambda + j] == points[j])
+                .map(|j| (j, sane(told[lambda + j])))
+                .collect();
+            self.measure_noise(&fitness, &pairs);
+            for (j, again) in &pairs {
+                fitness[*j] = 0.5 * (sane(fitness[*j]) + again);
+            }
+        }
+        let points = &points[..lambda];
         for i in 0..points.len() {
             let x = self.to_box(&self.pending_u[i]);
             if x != points[i] {
@@ -495,8 +640,19 @@ impl Optimizer for Cmaes {
             let x = self.to_box(&self.pending_u[i]);
             self.best.offer(&x, sane(fitness[i]));
         }
-        self.update(fitness);
+        self.update(&fitness);
+        if self.reevaluated > 0 {
+            let alpha = 1.0 + 2.0 / (self.bounds.dim() as f64 + 10.0);
+            let most = self.config.max_evaluations.max(1) as f64;
+            if self.noise_level > 0.0 {
+                self.sigma *= alpha;
+                self.evaluations = (self.evaluations * alpha).min(most);
+            } else {
+                self.evaluations = (self.evaluations * alpha.powf(-0.25)).max(1.0);
+            }
+        }
         self.pending_u.clear();
+        self.reevaluated = 0;
     }
 
     fn best(&self) -> Option<(&[f64], f64)> {
@@ -509,6 +665,26 @@ impl Optimizer for Cmaes {
 
     fn termination(&self) -> Option<Termination> {
         self.terminated
+    }
+}
+
+fn one_evaluation() -> f64 {
+    1.0
+}
+
+/// The `p`-th percentile (0..100) of `data`, interpolated as the reference implementation's
+/// `prctile`: position p·n/100 − 0.5 between the sorted values.
+fn percentile(mut data: Vec<f64>, p: f64) -> f64 {
+    data.sort_by(f64::total_cmp);
+    let n = data.len();
+    let fi = p * n as f64 / 100.0 - 0.5;
+    if fi <= 0.0 {
+        data[0]
+    } else if fi >= (n - 1) as f64 {
+        data[n - 1]
+    } else {
+        let i = fi as usize;
+        (i as f64 + 1.0 - fi) * data[i] + (fi - i as f64) * data[i + 1]
     }
 }
 

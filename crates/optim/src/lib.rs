@@ -36,7 +36,7 @@ pub mod pso;
 pub mod runner;
 
 pub use bounds::{Bounds, BoundsError};
-pub use cmaes::{Cmaes, CmaesConfig, CovarianceUpdate};
+pub use cmaes::{Cmaes, CmaesConfig, CovarianceUpdate, NoiseHandling};
 pub use ga::{Ga, GaConfig};
 pub use pso::{Pso, PsoConfig};
 pub use runner::{
@@ -219,6 +219,7 @@ impl OptimizerConfig {
             }
             OptimizerConfig::Cmaes(c) => {
                 positive("sigma0", c.sigma0)?;
+                at_least("max_evaluations", c.max_evaluations, 1)?;
                 if let Some(p) = c.population {
                     at_least("population", p, 2)?;
                 }

@@ -268,3 +268,74 @@ fn an_optimizer_that_terminates_ends_the_run_with_its_reason() {
     assert_eq!(r, StopReason::Terminated(optim::Termination::TolFun));
     assert!(state.evaluations < 1000, "{}", state.evaluations);
 }
+
+/// A standard normal draw for evaluation `index` (a seeded stream per index: deterministic).
+fn normal_of(index: u64) -> f64 {
+    use rand::SeedableRng;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(index ^ 0x006e_6f69_7365);
+    rand_distr::Distribution::sample(&rand_distr::StandardNormal, &mut rng)
+}
+
+/// The true sphere error of CMA-ES's final mean on a sphere with additive Gaussian noise of
+/// standard deviation `noise`, with or without UH.
+fn noisy_sphere_error(uh: optim::NoiseHandling, noise: f64, seed: u64, budget: usize) -> f64 {
+    let config = OptimizerConfig::Cmaes(optim::CmaesConfig {
+        noise_handling: uh,
+        ..Default::default()
+    });
+    let optim::AnyOptimizer::Cmaes(mut opt) = config.build(Bounds::cube(10, -5.0, 5.0), seed)
+    else {
+        unreachable!()
+    };
+    let f = |b: &[Vec<f64>], first: u64| -> Vec<f64> {
+        b.iter()
+            .enumerate()
+            .map(|(i, x)| {
+                let s: f64 = x.iter().map(|v| (v - 1.0).powi(2)).sum();
+                -s - noise * normal_of(first + i as u64)
+            })
+            .collect()
+    };
+    Runner::new(budget)
+        .run(
+            &mut *opt,
+            &mut RunState::default(),
+            f,
+            &mut [],
+            &AtomicBool::new(false),
+        )
+        .unwrap();
+    opt.mean().iter().map(|v| (v - 1.0).powi(2)).sum()
+}
+
+#[test]
+fn uncertainty_handling_beats_plain_cmaes_on_a_noisy_sphere() {
+    // Seeds 1–5, the median of the final mean's true error.
+    let mut plain = Vec::new();
+    let mut uh = Vec::new();
+    for seed in 1..=5 {
+        plain.push(noisy_sphere_error(
+            optim::NoiseHandling::Off,
+            NOISE,
+            seed,
+            BUDGET,
+        ));
+        uh.push(noisy_sphere_error(
+            optim::NoiseHandling::Uh,
+            NOISE,
+            seed,
+            BUDGET,
+        ));
+    }
+    plain.sort_by(f64::total_cmp);
+    uh.sort_by(f64::total_cmp);
+    eprintln!("plain {plain:?}\nuh    {uh:?}");
+    assert!(
+        uh[2] < plain[2],
+        "median true error: UH {} vs plain {}",
+        uh[2],
+        plain[2]
+    );
+}
+const NOISE: f64 = 1.0;
+const BUDGET: usize = 6000;

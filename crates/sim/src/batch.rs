@@ -120,10 +120,21 @@ impl Evaluator {
         seed: u64,
         index: u64,
     ) -> Vec<(RunResult, Trajectory)> {
+        self.trial_range(gait, 0..trials, seed, index)
+    }
+
+    /// Runs `runs` (run indices) of one walk (noise index `index`), each with its trajectory: the
+    /// trials of [`Evaluator::trials`] from any run on, so a set of trials can be extended.
+    pub fn trial_range(
+        &self,
+        gait: &Gait,
+        runs: std::ops::Range<usize>,
+        seed: u64,
+        index: u64,
+    ) -> Vec<(RunResult, Trajectory)> {
         let model = &self.robot.model;
         self.pool.install(|| {
-            (0..trials)
-                .into_par_iter()
+            runs.into_par_iter()
                 .map_init(
                     || MjData::new(model),
                     |data, r| {

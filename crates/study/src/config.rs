@@ -31,9 +31,12 @@ pub struct TransferLeg {
 pub struct Selection {
     /// How many of the last distinct best-so-far walks to re-evaluate (plus the CMA-ES mean).
     pub candidates: usize,
-    /// Trials per candidate and leg.
+    /// Trials per candidate and leg (racing: the most a candidate gets).
     #[serde(default = "default_select_trials")]
     pub trials: usize,
+    /// Racing (the default) or fixed trials for all.
+    #[serde(default)]
+    pub method: crate::selection::SelectionMethod,
 }
 
 fn default_select_trials() -> usize {
@@ -255,6 +258,14 @@ impl OptimizeConfig {
         {
             s += " --cmaes-update classic";
         }
+        if let OptimizerConfig::Cmaes(c) = &self.optimizer
+            && c.noise_handling == optim::NoiseHandling::Uh
+        {
+            s += &format!(
+                " --noise-handling uh --max-evaluations {}",
+                c.max_evaluations
+            );
+        }
         if let Some(i) = &self.init {
             s += &format!(" --init {i}");
             if let OptimizerConfig::Cmaes(c) = &self.optimizer {
@@ -348,6 +359,7 @@ mod tests {
             selection: Some(Selection {
                 candidates: 12,
                 trials: 100,
+                method: crate::selection::SelectionMethod::Fixed,
             }),
             init: Some("learned:nao".into()),
             ..Default::default()

@@ -76,16 +76,29 @@ impl Objective {
 
     /// `trials` independent trials of `x` in every leg, one after the other.
     pub fn trials(&self, x: &[f64], trials: usize, seed: u64, index: u64) -> Vec<sim::RunResult> {
-        let mut out = Vec::new();
-        for (leg, (ev, scale)) in self.legs.iter().enumerate() {
-            let g = self.gait(x, *scale);
-            out.extend(
-                ev.trials(&g, trials, Self::leg_seed(seed, leg), index)
+        self.legs_trials(x, 0..trials, seed, index).concat()
+    }
+
+    /// The trials `runs` (run indices) of `x`, one list per leg: trial r of a leg is the same draw
+    /// whatever else is run, so a racing stage can add trials round by round.
+    pub fn legs_trials(
+        &self,
+        x: &[f64],
+        runs: std::ops::Range<usize>,
+        seed: u64,
+        index: u64,
+    ) -> Vec<Vec<sim::RunResult>> {
+        self.legs
+            .iter()
+            .enumerate()
+            .map(|(leg, (ev, scale))| {
+                let g = self.gait(x, *scale);
+                ev.trial_range(&g, runs.clone(), Self::leg_seed(seed, leg), index)
                     .into_iter()
-                    .map(|r| r.0),
-            );
-        }
-        out
+                    .map(|r| r.0)
+                    .collect()
+            })
+            .collect()
     }
 }
 

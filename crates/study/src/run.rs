@@ -194,12 +194,15 @@ impl Outputs {
     }
 
     /// The selection stage's pick as a gait file: its command names the stage's flags.
-    fn selected_gait(&self, x: &[f64], candidates: usize, trials: usize) -> GaitFile {
+    fn selected_gait(&self, x: &[f64], s: &crate::config::Selection) -> GaitFile {
         let mut g = self.best_gait(x);
         if let Some(serde_json::Value::Object(p)) = &mut g.provenance
             && let Some(serde_json::Value::String(cmd)) = p.get_mut("command")
         {
-            *cmd += &format!(" --select {candidates} --select-trials {trials}");
+            *cmd += &format!(" --select {} --select-trials {}", s.candidates, s.trials);
+            if s.method == crate::selection::SelectionMethod::Fixed {
+                *cmd += " --select-method fixed";
+            }
         }
         g
     }
@@ -356,9 +359,10 @@ pub fn optimize(
                 trials: s.trials,
                 seed,
                 dir: dir.clone(),
+                method: s.method,
             };
             Some(select(&stage, objective, &opt, &state, |x| {
-                outputs.selected_gait(x, s.candidates, s.trials)
+                outputs.selected_gait(x, &s)
             })?)
         }
         _ => None,

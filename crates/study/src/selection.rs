@@ -8,6 +8,7 @@ use crate::write_atomic;
 use anyhow::{Context, Result};
 use gait::GaitFile;
 use optim::{AnyOptimizer, RunState};
+use serde::{Deserialize, Serialize};
 use serde_json::json;
 use std::path::PathBuf;
 
@@ -21,7 +22,43 @@ pub struct Stage {
     pub seed: u64,
     /// The run's directory (selection.csv, selected_gait.json).
     pub dir: PathBuf,
+    /// Fixed trials for all, or racing (trials is then the most per candidate).
+    pub method: SelectionMethod,
 }
+
+/// How the selection stage spends its trials.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SelectionMethod {
+    /// Racing (the default): rounds of [`RACE_ROUND`] trials with the same noise draws for every
+    /// candidate; after [`RACE_MIN`] trials a candidate leaves the race once the leader's paired
+    /// mean eq. 9 exceeds its own by two standard errors; the race ends when one is left or every
+    /// survivor has had `trials`. The pick: the highest mean eq. 9 among the survivors (then the
+    /// fewest falls).
+    #[default]
+    Racing,
+    /// Every candidate over exactly `trials` trials; the pick: the fewest falls, then the highest
+    /// mean fitness (the stage before 2026-12-16).
+    Fixed,
+}
+
+impl std::str::FromStr for SelectionMethod {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "racing" => Ok(SelectionMethod::Racing),
+            "fixed" => Ok(SelectionMethod::Fixed),
+            _ => Err(format!(
+                "unknown selection method '{s}' (expected racing or fixed)"
+            )),
+        }
+    }
+}
+
+/// Trials per candidate and round of a race.
+pub const RACE_ROUND: usize = 5;
+/// Trials before a race eliminates anyone.
+pub const RACE_MIN: usize = 10;
 
 /// The noise index of the selection stage's trials: far above any evaluation index, so its
 /// draws are never an optimizer evaluation's, and the same for every candidate.
@@ -35,8 +72,8 @@ struct Candidate {
 }
 
 /// The selection stage (`--select`): the last `n` distinct best-so-far walks of the history, plus
-/// the CMA-ES mean, each over `trials` trials with the same noise; the pick is the first by
-/// (falls, −mean fitness). Writes selection.csv and selected_gait.json; returns the pick's file.
+/// the CMA-ES mean, raced or each over `trials` trials with the same noise ([`SelectionMethod`]).
+/// Writes selection.csv and selected_gait.json; returns the pick's file.
 pub fn select(
     stage: &Stage,
     objective: &Objective,
@@ -55,22 +92,48 @@ pub fn select(
     if let AnyOptimizer::Cmaes(c) = opt {
         points.push(("cmaes-mean".to_string(), c.mean()));
     }
-    let candidates: Vec<Candidate> = points
-        .into_iter()
-        .map(|(label, x)| {
-            let runs = objective.trials(&x, stage.trials, stage.seed, SELECT_STREAM);
-            let stats = TrialStats::of(&runs);
-            Candidate { label, x, stats }
-        })
-        .collect();
-    let pick = candidates
-        .iter()
-        .min_by(|p, q| {
-            (p.stats.falls, -p.stats.fitness_mean)
-                .partial_cmp(&(q.stats.falls, -q.stats.fitness_mean))
-                .unwrap_or(std::cmp::Ordering::Equal)
-        })
-        .context("the selection stage has no candidate (empty history)")?;
+    anyhow::ensure!(
+        !points.is_empty(),
+        "the selection stage has no candidate (empty history)"
+    );
+    let (candidates, pick, rule) = match stage.method {
+        SelectionMethod::Fixed => {
+            let candidates: Vec<Candidate> = points
+                .into_iter()
+                .map(|(label, x)| {
+                    let runs = objective.trials(&x, stage.trials, stage.seed, SELECT_STREAM);
+                    let stats = TrialStats::of(&runs);
+                    Candidate { label, x, stats }
+                })
+                .collect();
+            let pick = (0..candidates.len())
+                .min_by(|&p, &q| {
+                    let (p, q) = (&candidates[p].stats, &candidates[q].stats);
+                    (p.falls, -p.fitness_mean)
+                        .partial_cmp(&(q.falls, -q.fitness_mean))
+                        .unwrap_or(std::cmp::Ordering::Equal)
+                })
+                .context("the selection stage has no candidate (empty history)")?;
+            (
+                candidates,
+                pick,
+                "fewest falls, then highest mean fitness, over the same noise draws",
+            )
+        }
+        SelectionMethod::Racing => {
+            let (candidates, pick) = race(points, stage.trials, objective.legs.len(), |x, runs| {
+                objective.legs_trials(x, runs, stage.seed, SELECT_STREAM)
+            });
+            (
+                candidates,
+                pick,
+                "racing: rounds of 5 trials over the same noise draws; a candidate leaves once the \
+                 leader's paired mean fitness is better by 2 standard errors (after 10 trials); \
+                 the pick has the highest mean fitness among the survivors",
+            )
+        }
+    };
+    let pick = &candidates[pick];
     let mut csv =
         String::from("candidate,trials,x_mean,x_sd,y_abs_mean,time_mean,falls,fitness_mean");
     csv += &param_columns(objective.walk.model);
@@ -93,7 +156,8 @@ pub fn select(
                 "picked": pick.label,
                 "candidates": candidates.len(),
                 "trials": stage.trials,
-                "rule": "fewest falls, then highest mean fitness, over the same noise draws",
+                "method": stage.method,
+                "rule": rule,
                 "stats": pick.stats,
             }),
         );
@@ -101,4 +165,132 @@ pub fn select(
     let path = stage.dir.join("selected_gait.json");
     file.save(&path)?;
     Ok(path)
+}
+
+/// A race among `points` (see [`SelectionMethod::Racing`]) of at most `trials` trials each;
+/// `run(x, runs)` plays the trials `runs` of `x` in each of the `legs` legs. Returns every
+/// candidate with its statistics over the trials it ran, and the index of the pick.
+fn race(
+    points: Vec<(String, Vec<f64>)>,
+    trials: usize,
+    legs: usize,
+    run: impl Fn(&[f64], std::ops::Range<usize>) -> Vec<Vec<sim::RunResult>>,
+) -> (Vec<Candidate>, usize) {
+    let n = points.len();
+    // Per candidate, per leg, the trials run so far.
+    let mut runs: Vec<Vec<Vec<sim::RunResult>>> = vec![vec![Vec::new(); legs]; n];
+    let mut alive: Vec<bool> = vec![true; n];
+    let mut done = 0;
+    // One score per trial: the mean over the legs of that trial's eq. 9.
+    let scores = |legs: &[Vec<sim::RunResult>]| -> Vec<f64> {
+        let trials = legs[0].len();
+        (0..trials)
+            .map(|r| legs.iter().map(|l| l[r].fitness).sum::<f64>() / legs.len() as f64)
+            .collect()
+    };
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+    while done < trials && alive.iter().filter(|a| **a).count() > 1 {
+        let next = (done + RACE_ROUND).min(trials);
+        let racing: Vec<usize> = (0..n).filter(|&c| alive[c]).collect();
+        for c in racing {
+            let more = run(&points[c].1, done..next);
+            for (leg, m) in runs[c].iter_mut().zip(more) {
+                leg.extend(m);
+            }
+        }
+        done = next;
+        if done < RACE_MIN {
+            continue;
+        }
+        let s: Vec<Option<Vec<f64>>> = (0..n).map(|c| alive[c].then(|| scores(&runs[c]))).collect();
+        let leader = (0..n)
+            .filter(|&c| alive[c])
+            .max_by(|&a, &b| {
+                mean(s[a].as_deref().unwrap_or_default())
+                    .total_cmp(&mean(s[b].as_deref().unwrap_or_default()))
+            })
+            .expect("a candidate is alive");
+        let lead = s[leader].clone().unwrap_or_default();
+        let others: Vec<usize> = (0..n).filter(|&c| alive[c] && c != leader).collect();
+        for c in others {
+            let own = s[c].as_deref().unwrap_or_default();
+            let d: Vec<f64> = lead.iter().zip(own).map(|(a, b)| a - b).collect();
+            let m = mean(&d);
+            let var =
+                d.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (d.len() as f64 - 1.0).max(1.0);
+            let se = (var / d.len() as f64).sqrt();
+            if m - 2.0 * se > 0.0 {
+                alive[c] = false;
+            }
+        }
+    }
+    if done == 0 {
+        // A single candidate: it still gets its trials, for the statistics.
+        for c in 0..n {
+            runs[c] = run(&points[c].1, 0..trials);
+        }
+    }
+    let candidates: Vec<Candidate> = points
+        .into_iter()
+        .zip(&runs)
+        .map(|((label, x), legs)| Candidate {
+            label,
+            x,
+            stats: TrialStats::of(&legs.concat()),
+        })
+        .collect();
+    let pick = (0..n)
+        .filter(|&c| alive[c])
+        .max_by(|&a, &b| {
+            let (p, q) = (&candidates[a].stats, &candidates[b].stats);
+            p.fitness_mean
+                .total_cmp(&q.fitness_mean)
+                .then(q.falls.cmp(&p.falls))
+        })
+        .expect("a candidate is alive");
+    (candidates, pick)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A trial of "walk" x: fitness x[0] plus noise that trial r shares across candidates (common
+    /// random numbers) and a little of its own.
+    fn trial(x: &[f64], r: usize) -> sim::RunResult {
+        let shared = ((r as f64 * 12.9898).sin() * 43758.5453).fract() * 4.0;
+        let own = 2.0 * ((r as f64 * 78.233 + x[0] * 3.1).sin() * 12345.678).fract();
+        sim::RunResult {
+            fitness: x[0] + shared + own,
+            ..sim::RunResult::empty()
+        }
+    }
+
+    fn play(x: &[f64], runs: std::ops::Range<usize>) -> Vec<Vec<sim::RunResult>> {
+        vec![runs.map(|r| trial(x, r)).collect()]
+    }
+
+    #[test]
+    fn a_race_drops_clearly_worse_candidates_early_and_picks_the_best() {
+        let points = vec![
+            ("bad".to_string(), vec![0.0]),
+            ("good".to_string(), vec![10.0]),
+            ("close".to_string(), vec![9.9]),
+            ("worse".to_string(), vec![5.0]),
+        ];
+        let (c, pick) = race(points, 100, 1, play);
+        assert_eq!(c[pick].label, "good");
+        // The clearly worse ones left at the first check (10 trials); the close one, whose
+        // difference the noise hides, ran to the end beside the best.
+        assert_eq!(c[0].stats.trials, RACE_MIN);
+        assert_eq!(c[3].stats.trials, RACE_MIN);
+        assert_eq!(c[2].stats.trials, 100);
+        assert_eq!(c[1].stats.trials, 100);
+    }
+
+    #[test]
+    fn a_race_of_one_still_measures_it() {
+        let (c, pick) = race(vec![("only".into(), vec![1.0])], 7, 1, play);
+        assert_eq!((pick, c[0].stats.trials), (0, 7));
+    }
 }

@@ -22,7 +22,7 @@ use std::time::Instant;
 use study::{OptimizeConfig, Selection, TransferLeg};
 
 /// Flags that describe the run and so cannot be combined with `--config FILE`.
-const RUN_FLAGS: [&str; 24] = [
+const RUN_FLAGS: [&str; 27] = [
     "robot",
     "space",
     "model",
@@ -47,6 +47,9 @@ const RUN_FLAGS: [&str; 24] = [
     "target_fitness",
     "stagnation",
     "cmaes_update",
+    "noise_handling",
+    "max_evaluations",
+    "select_method",
 ];
 
 /// `tfswalk optimize` flags.
@@ -128,6 +131,15 @@ pub struct OptimizeArgs {
     /// learned walks: it reproduces their runs bit for bit).
     #[arg(long, default_value = "active", value_name = "UPDATE")]
     pub cmaes_update: optim::CovarianceUpdate,
+    /// CMA-ES's uncertainty handling for the noisy walk fitness: off, or uh (UH-CMA-ES: a few
+    /// candidates re-evaluated each generation; when their ranks move more than chance, σ and
+    /// the evaluations averaged per candidate grow, up to --max-evaluations).
+    #[arg(long, default_value = "off", value_name = "MODE")]
+    pub noise_handling: optim::NoiseHandling,
+    /// With --noise-handling uh: the most evaluations (each of --runs runs) averaged into one
+    /// candidate's value.
+    #[arg(long, default_value_t = 10, value_name = "N")]
+    pub max_evaluations: usize,
     /// Stop after this many generations in all (a stopping rule beside the budget).
     #[arg(long, value_name = "N")]
     pub max_generations: Option<usize>,
@@ -145,9 +157,15 @@ pub struct OptimizeArgs {
     /// easily.
     #[arg(long, default_value_t = 0)]
     pub select: usize,
-    /// Trials per candidate of the selection stage (--select).
+    /// Trials per candidate of the selection stage (--select); with racing, the most a
+    /// candidate gets.
     #[arg(long, default_value_t = 20)]
     pub select_trials: usize,
+    /// How the selection stage spends its trials: racing (rounds of 5 with the same noise draws;
+    /// a candidate leaves once the leader is better by 2 standard errors) or fixed (every
+    /// candidate --select-trials trials; the pick has the fewest falls, as before 2026-12-16).
+    #[arg(long, default_value = "racing", value_name = "METHOD")]
+    pub select_method: study::selection::SelectionMethod,
     /// Transfer-aware fitness, an addition beside the paper's (off when absent): every
     /// evaluation also runs the walk with its amplitudes × S under domain randomization — the
     /// form the paper carried to the real Robonova-I (S = 0.6) — and the fitness is the mean of
@@ -194,6 +212,15 @@ impl OptimizeArgs {
             "--select-trials must be at least 1"
         );
         anyhow::ensure!(
+            (1..=1000).contains(&self.max_evaluations),
+            "--max-evaluations = {}: must be in 1..=1000",
+            self.max_evaluations
+        );
+        anyhow::ensure!(
+            self.noise_handling == optim::NoiseHandling::Off || self.algo == Algo::Cmaes,
+            "--noise-handling uh is CMA-ES's (--algo cmaes)"
+        );
+        anyhow::ensure!(
             self.target_fitness.is_none_or(|t| !t.is_nan()),
             "--target-fitness must be a number"
         );
@@ -208,6 +235,8 @@ impl OptimizeArgs {
             OptimizerConfig::Cmaes(c) => OptimizerConfig::Cmaes(optim::CmaesConfig {
                 sigma0: self.sigma0,
                 update: self.cmaes_update,
+                noise_handling: self.noise_handling,
+                max_evaluations: self.max_evaluations,
                 ..c
             }),
             other => other,
@@ -234,6 +263,7 @@ impl OptimizeArgs {
             selection: (self.select > 0).then_some(Selection {
                 candidates: self.select,
                 trials: self.select_trials,
+                method: self.select_method,
             }),
             stop: optim::StopRules {
                 max_generations: self.max_generations,
