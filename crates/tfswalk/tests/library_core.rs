@@ -317,3 +317,58 @@ fn optim_bench_reports_medians_over_seeds() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && err.contains("--ipop"), "{err}");
 }
+
+#[test]
+fn uh_cmaes_and_a_racing_selection_run_from_the_command_line_and_are_recorded() {
+    let dir = tmp("uh");
+    let run = dir.join("run");
+    let out = ok(&[
+        "optimize",
+        "--algo",
+        "cmaes",
+        "--noise-handling",
+        "uh",
+        "--max-evaluations",
+        "3",
+        "--model",
+        "am",
+        "--evals",
+        "40",
+        "--runs",
+        "1",
+        "--seed",
+        "2",
+        "--report-trials",
+        "0",
+        "--select",
+        "3",
+        "--select-trials",
+        "12",
+        "--json",
+        "--out",
+        run.to_str().unwrap(),
+    ]);
+    let summary: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    // 10 samples + 2 or 3 re-evaluations a generation: the budget is spent in whole generations.
+    assert!(summary["evaluations"].as_u64().unwrap() >= 40);
+    let config: serde_json::Value = serde_json::from_str(&read(&run.join("config.json"))).unwrap();
+    assert_eq!(config["optimizer"]["noise_handling"], "uh");
+    assert_eq!(config["optimizer"]["max_evaluations"], 3);
+    assert_eq!(config["selection"]["method"], "racing");
+    let g: serde_json::Value =
+        serde_json::from_str(&read(&run.join("selected_gait.json"))).unwrap();
+    assert_eq!(g["provenance"]["selection"]["method"], "racing");
+    let command = g["provenance"]["command"].as_str().unwrap();
+    assert!(
+        command.contains("--noise-handling uh --max-evaluations 3"),
+        "{command}"
+    );
+    // Racing: every candidate ran between 10 and 12 trials.
+    for row in read(&run.join("selection.csv")).lines().skip(1) {
+        let trials: usize = row.split(',').nth(1).unwrap().parse().unwrap();
+        assert!((10..=12).contains(&trials), "{row}");
+    }
+    let o = tfswalk(&["optimize", "--algo", "pso", "--noise-handling", "uh"]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("CMA-ES"));
+}
