@@ -259,6 +259,11 @@ impl OptimizeConfig {
             s += " --cmaes-update classic";
         }
         if let OptimizerConfig::Cmaes(c) = &self.optimizer
+            && c.restarts
+        {
+            s += " --ipop";
+        }
+        if let OptimizerConfig::Cmaes(c) = &self.optimizer
             && c.noise_handling == optim::NoiseHandling::Uh
         {
             s += &format!(

@@ -22,7 +22,7 @@ use std::time::Instant;
 use study::{OptimizeConfig, Selection, TransferLeg};
 
 /// Flags that describe the run and so cannot be combined with `--config FILE`.
-const RUN_FLAGS: [&str; 27] = [
+const RUN_FLAGS: [&str; 28] = [
     "robot",
     "space",
     "model",
@@ -50,6 +50,7 @@ const RUN_FLAGS: [&str; 27] = [
     "noise_handling",
     "max_evaluations",
     "select_method",
+    "ipop",
 ];
 
 /// `tfswalk optimize` flags.
@@ -136,6 +137,10 @@ pub struct OptimizeArgs {
     /// the evaluations averaged per candidate grow, up to --max-evaluations).
     #[arg(long, default_value = "off", value_name = "MODE")]
     pub noise_handling: optim::NoiseHandling,
+    /// CMA-ES with IPOP restarts: when a termination criterion fires (e.g. every candidate fell
+    /// alike), restart with a doubled population instead of ending the run (at most 9 times).
+    #[arg(long)]
+    pub ipop: bool,
     /// With --noise-handling uh: the most evaluations (each of --runs runs) averaged into one
     /// candidate's value.
     #[arg(long, default_value_t = 10, value_name = "N")]
@@ -221,6 +226,10 @@ impl OptimizeArgs {
             "--noise-handling uh is CMA-ES's (--algo cmaes)"
         );
         anyhow::ensure!(
+            !self.ipop || self.algo == Algo::Cmaes,
+            "--ipop is CMA-ES's (--algo cmaes)"
+        );
+        anyhow::ensure!(
             self.target_fitness.is_none_or(|t| !t.is_nan()),
             "--target-fitness must be a number"
         );
@@ -237,6 +246,7 @@ impl OptimizeArgs {
                 update: self.cmaes_update,
                 noise_handling: self.noise_handling,
                 max_evaluations: self.max_evaluations,
+                restarts: self.ipop,
                 ..c
             }),
             other => other,
