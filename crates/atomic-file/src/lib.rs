@@ -1,7 +1,8 @@
 //! The one atomic file write every tfswalk crate uses: the bytes go to a temporary file beside the
 //! target (same directory, so the same file system), are flushed to disk, and the temporary file is
 //! renamed over the target. A reader never sees a half-written file, and a kill leaves either the
-//! old file or the new one (plus, at worst, a `*.tmp` file that the next write replaces).
+//! old file or the new one. A target that is a symbolic link or not a regular file (a directory,
+//! a FIFO, a device) is refused, never followed or replaced.
 //!
 //! ```
 //! let dir = std::env::temp_dir().join(format!("atomic-file-doc-{}", std::process::id()));
@@ -41,6 +42,21 @@ pub fn write_with<E>(
     write_to: impl FnOnce(&Path) -> Result<(), E>,
     rename_error: impl FnOnce(std::io::Error) -> E,
 ) -> Result<(), E> {
+    if let Ok(meta) = std::fs::symlink_metadata(path) {
+        let what = if meta.file_type().is_symlink() {
+            Some("a symbolic link")
+        } else if !meta.is_file() {
+            Some("not a regular file")
+        } else {
+            None
+        };
+        if let Some(what) = what {
+            return Err(rename_error(std::io::Error::other(format!(
+                "{} is {what}: refusing to replace it",
+                path.display()
+            ))));
+        }
+    }
     let tmp = temporary(path);
     let result = write_to(&tmp).and_then(|()| std::fs::rename(&tmp, path).map_err(rename_error));
     if result.is_err() {
@@ -65,6 +81,30 @@ pub fn write(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn a_symlink_or_special_file_at_the_target_is_refused_and_left_alone() {
+        let dir = std::env::temp_dir().join(format!("atomic-file-link-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let real = dir.join("real.txt");
+        std::fs::write(&real, b"keep").unwrap();
+        let link = dir.join("link.txt");
+        let _ = std::fs::remove_file(&link);
+        std::os::unix::fs::symlink(&real, &link).unwrap();
+        let e = super::write(&link, b"new").unwrap_err().to_string();
+        assert!(e.contains("symbolic link"), "{e}");
+        assert_eq!(std::fs::read(&real).unwrap(), b"keep");
+        assert!(
+            std::fs::symlink_metadata(&link)
+                .unwrap()
+                .file_type()
+                .is_symlink()
+        );
+        let sub = dir.join("a-directory");
+        std::fs::create_dir_all(&sub).unwrap();
+        let e = super::write(&sub, b"new").unwrap_err().to_string();
+        assert!(e.contains("not a regular file"), "{e}");
+    }
+
     #[test]
     fn a_failed_write_leaves_the_target_and_no_temporary_file() {
         let dir = std::env::temp_dir().join(format!("atomic-file-test-{}", std::process::id()));

@@ -161,6 +161,21 @@ impl SearchSpace {
             .unzip()
     }
 
+    /// Every parameter of `params` (of `model`) outside its bounds, as "name = value outside
+    /// [lo, hi]" (empty when the walk lies inside the space).
+    pub fn outside(&self, model: Model, params: &Params) -> Vec<String> {
+        model
+            .params()
+            .iter()
+            .filter_map(|p| {
+                let x = params.get(*p);
+                let Bound { lo, hi } = self.bound(*p);
+                (!(x.is_finite() && x >= lo && x <= hi))
+                    .then(|| format!("{} = {x} outside [{lo}, {hi}]", p.name()))
+            })
+            .collect()
+    }
+
     /// Checks that `v` has `model`'s length and every value lies inside its bounds.
     pub fn validate(&self, model: Model, v: &[f64]) -> Result<(), ParamError> {
         if v.len() != model.dim() {

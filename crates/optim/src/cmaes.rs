@@ -314,6 +314,43 @@ impl Cmaes {
         self.to_box(&self.mean)
     }
 
+    /// Checks a state read from a checkpoint: the mean, paths and matrices have the box's
+    /// dimension and finite values, σ is positive and λ matches the weights.
+    pub fn validate(&self) -> Result<(), String> {
+        let n = self.bounds.dim();
+        let dims_ok = self.mean.len() == n
+            && self.ps.len() == n
+            && self.pc.len() == n
+            && self.d.len() == n
+            && self.c.shape() == (n, n)
+            && self.b.shape() == (n, n);
+        if !dims_ok {
+            return Err(format!(
+                "the CMA-ES state does not have the search space's {n} dimensions"
+            ));
+        }
+        let finite = self
+            .mean
+            .iter()
+            .chain(self.ps.iter())
+            .chain(self.pc.iter())
+            .chain(self.c.iter())
+            .all(|v| v.is_finite());
+        if !finite || !(self.sigma.is_finite() && self.sigma > 0.0) {
+            return Err("the CMA-ES state holds a non-finite value or a step size ≤ 0".into());
+        }
+        if self.k.lambda < 2 || self.k.weights.len() != self.k.mu || self.k.mu == 0 {
+            return Err(format!(
+                "the CMA-ES population λ = {} does not match its weights",
+                self.k.lambda
+            ));
+        }
+        if self.pending_u.iter().any(|u| u.len() != n) {
+            return Err("a pending CMA-ES sample has the wrong dimension".into());
+        }
+        Ok(())
+    }
+
     /// The current population size λ.
     pub fn population(&self) -> usize {
         self.k.lambda

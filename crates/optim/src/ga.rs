@@ -76,6 +76,25 @@ impl Ga {
         }
     }
 
+    /// Checks a state read from a checkpoint: every individual and pending child has the box's
+    /// dimension.
+    pub fn validate(&self) -> Result<(), String> {
+        let d = self.bounds.dim();
+        for (i, ind) in self.population.iter().enumerate() {
+            if ind.genes.len() != d || !ind.genes.iter().all(|v| v.is_finite()) {
+                return Err(format!(
+                    "individual {i} is not a finite point of the {d}-D search box"
+                ));
+            }
+        }
+        if self.pending.iter().any(|g| g.len() != d) {
+            return Err(format!(
+                "a pending child does not have the search space's {d} dimensions"
+            ));
+        }
+        Ok(())
+    }
+
     fn uniform_gene(&mut self, d: usize) -> f64 {
         self.bounds.lo[d] + self.rng.random::<f64>() * self.bounds.width(d)
     }

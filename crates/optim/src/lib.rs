@@ -250,6 +250,16 @@ impl AnyOptimizer {
         OptimizerConfig::default_for(algo).build(bounds, seed)
     }
 
+    /// Checks a state read from a checkpoint (dimensions, population, finite values); the
+    /// message says what is inconsistent.
+    pub fn validate(&self) -> Result<(), String> {
+        match self {
+            AnyOptimizer::Pso(o) => o.validate(),
+            AnyOptimizer::Ga(o) => o.validate(),
+            AnyOptimizer::Cmaes(o) => o.validate(),
+        }
+    }
+
     /// Which algorithm this is.
     pub fn algo(&self) -> Algo {
         match self {

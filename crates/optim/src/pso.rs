@@ -123,6 +123,28 @@ impl Pso {
         }
     }
 
+    /// Checks a state read from a checkpoint: a non-empty swarm whose every vector has the box's
+    /// dimension, finite positions inside the box.
+    pub fn validate(&self) -> Result<(), String> {
+        let d = self.bounds.dim();
+        if self.swarm.is_empty() {
+            return Err("the PSO swarm is empty".into());
+        }
+        for (i, p) in self.swarm.iter().enumerate() {
+            if p.x.len() != d || p.v.len() != d || p.best_x.len() != d {
+                return Err(format!(
+                    "particle {i} does not have the search space's {d} dimensions"
+                ));
+            }
+            if !p.x.iter().chain(&p.v).all(|v| v.is_finite()) || !self.bounds.contains(&p.x) {
+                return Err(format!(
+                    "particle {i} is not a finite point of the search box"
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// Moves every particle one step: eq. 7, eq. 8, then the inelastic boundary collision.
     fn step(&mut self) {
         let c = self.config;

@@ -281,6 +281,9 @@ pub enum CheckpointError {
     },
 }
 
+/// The checkpoint format this version writes and reads.
+pub const CHECKPOINT_VERSION: u32 = 1;
+
 /// Everything needed to resume a run bit-identically: the optimizer (generator included), the
 /// runner's state and the caller's configuration (to refuse resuming with different settings).
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -306,16 +309,27 @@ impl<O: Serialize + serde::de::DeserializeOwned> Checkpoint<O> {
         })
     }
 
-    /// Reads a checkpoint.
+    /// Reads a checkpoint; a version other than [`CHECKPOINT_VERSION`] is refused.
     pub fn load(path: &Path) -> Result<Checkpoint<O>, CheckpointError> {
         let text = std::fs::read_to_string(path).map_err(|source| CheckpointError::Io {
             path: path.to_path_buf(),
             source,
         })?;
-        serde_json::from_str(&text).map_err(|e| CheckpointError::Corrupt {
-            path: path.to_path_buf(),
-            msg: e.to_string(),
-        })
+        let ck: Checkpoint<O> =
+            serde_json::from_str(&text).map_err(|e| CheckpointError::Corrupt {
+                path: path.to_path_buf(),
+                msg: e.to_string(),
+            })?;
+        if ck.version != CHECKPOINT_VERSION {
+            return Err(CheckpointError::Corrupt {
+                path: path.to_path_buf(),
+                msg: format!(
+                    "version = {}: this tfswalk reads version {CHECKPOINT_VERSION}",
+                    ck.version
+                ),
+            });
+        }
+        Ok(ck)
     }
 }
 
@@ -338,7 +352,7 @@ impl<O: Optimizer + Clone + Serialize + serde::de::DeserializeOwned> Observer<O>
         _fitness: &[f64],
     ) -> Result<(), RunError> {
         Checkpoint {
-            version: 1,
+            version: CHECKPOINT_VERSION,
             optimizer: optimizer.clone(),
             state: state.clone(),
             config: self.config.clone(),

@@ -11,6 +11,7 @@
 //! * [`randomization`] — a run's domain-randomization draw.
 //! * [`batch`] — parallel batch evaluation over all cores, bit-identical for any thread count.
 //! * [`stand`] — holding the initial posture (the `stand` command).
+//! * [`validate`] — the valid range of every protocol field.
 //!
 //! ```
 //! use std::sync::Arc;
@@ -32,6 +33,7 @@ pub mod randomization;
 pub mod robot;
 pub mod servo;
 pub mod stand;
+pub mod validate;
 
 pub use batch::Evaluator;
 pub use experiment::{DrDraw, Evaluation, ExperimentConfig, RunResult, Trajectory};

@@ -218,3 +218,26 @@ fn league_robots_carry_the_servers_pd_gains_and_world() {
     assert_eq!(r.actuated[0].effector, "he1");
     assert_eq!(r.joint_sensor("Left_Hip_Pitch"), Some("q_llj1"));
 }
+
+#[test]
+fn a_robot_file_with_an_impossible_number_is_refused_naming_the_field() {
+    let dir = std::env::temp_dir().join(format!("robotnumbers-{}", std::process::id()));
+    let path = write_robot(&dir, "l_knee");
+    let good = std::fs::read_to_string(&path).unwrap();
+    for (from, to, field) in [
+        (
+            "control_period = ",
+            "control_period = inf #",
+            "control_period",
+        ),
+        ("spawn_height = ", "spawn_height = nan #", "spawn_height"),
+    ] {
+        assert!(good.contains(from), "{from}");
+        std::fs::write(&path, good.replacen(from, to, 1)).unwrap();
+        let e = Robot::load(path.to_str().unwrap())
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(e.contains(field) && e.contains("must be"), "{e}");
+    }
+}

@@ -175,8 +175,19 @@ impl OptimizeConfig {
         if self.evals == 0 {
             bail!("evals = 0: must be at least 1");
         }
-        if self.runs == 0 {
-            bail!("runs = 0: must be at least 1");
+        if self.runs == 0 || self.runs > sim::validate::MAX_RUNS {
+            bail!(
+                "runs = {}: must be in 1..={}",
+                self.runs,
+                sim::validate::MAX_RUNS
+            );
+        }
+        if self.evals > 1_000_000_000 {
+            bail!("evals = {}: must be in 1..=1000000000", self.evals);
+        }
+        crate::limits::threads("threads", self.threads)?;
+        if self.report_trials > 0 {
+            crate::limits::trials("report_trials", self.report_trials)?;
         }
         self.walk.check().map_err(|e| anyhow::anyhow!("walk.{e}"))?;
         self.optimizer
@@ -196,9 +207,7 @@ impl OptimizeConfig {
                     "selection.candidates = 0: must be at least 1 (leave selection out for none)"
                 );
             }
-            if s.trials == 0 {
-                bail!("selection.trials = 0: must be at least 1");
-            }
+            crate::limits::trials("selection.trials", s.trials)?;
         }
         if let Some(t) = self.stop.target_fitness
             && t.is_nan()
@@ -321,6 +330,9 @@ pub struct EvaluateConfig {
     /// Override the start-up ramp (steps).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub ramp_steps: Option<f64>,
+    /// Play a walk outside the robot's search space without a warning.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub allow_out_of_bounds: bool,
 }
 
 impl Default for EvaluateConfig {
@@ -335,6 +347,7 @@ impl Default for EvaluateConfig {
             scale: None,
             period: None,
             ramp_steps: None,
+            allow_out_of_bounds: false,
         }
     }
 }

@@ -17,14 +17,29 @@ pub struct Trials {
     pub draws: Vec<DrawColumns>,
     /// The statistics of the trials.
     pub stats: TrialStats,
+    /// Warnings for the user (a walk outside the robot's search space).
+    pub warnings: Vec<String>,
 }
 
 /// Runs the evaluation `config` describes. Trial r of seed s draws its noise from stream
 /// (s, 0, r), whatever the thread count.
 pub fn evaluate(config: &EvaluateConfig) -> Result<Trials> {
-    anyhow::ensure!(config.trials > 0, "--trials = 0: must be at least 1");
+    crate::limits::trials("--trials", config.trials)?;
+    crate::limits::threads("--threads", config.threads)?;
     let robot = Arc::new(load_robot(&config.robot)?);
     let mut file = load_gait(&config.gait)?;
+    let mut warnings = Vec::new();
+    let outside = robot.space.outside(file.model, &file.params);
+    // The shipped presets are exempt: their provenance names the space they were found in.
+    if !outside.is_empty() && !config.allow_out_of_bounds && gait::preset(&config.gait).is_none() {
+        warnings.push(format!(
+            "{} lies outside {}'s search space ({}): {} (--allow-out-of-bounds silences this)",
+            config.gait,
+            robot.name(),
+            robot.space.name,
+            outside.join(", ")
+        ));
+    }
     apply_transfer(&mut file, config.scale, config.period, config.ramp_steps)?;
     let gait = file.gait();
     let ev = Evaluator::new(robot.clone(), config.protocol.resolve()?, config.threads);
@@ -36,5 +51,6 @@ pub fn evaluate(config: &EvaluateConfig) -> Result<Trials> {
         results,
         robot: robot.name().to_string(),
         draws,
+        warnings,
     })
 }

@@ -46,6 +46,9 @@ pub struct ExportConfig {
     pub seconds: f64,
     /// RoboBASIC servo table; default: the bundled robots/robonova/servos.toml.
     pub servo_map: Option<PathBuf>,
+    /// Export a walk outside its gait file's search space without a warning.
+    #[serde(default)]
+    pub allow_out_of_bounds: bool,
 }
 
 /// An export: the text and what a user should be warned about.
@@ -148,18 +151,26 @@ pub fn servo_units(map: &[(Servo, Option<usize>)], q: &JointTargets) -> ([f64; 2
 
 /// Exports the walk `a` names.
 pub fn export(a: &ExportConfig) -> Result<Exported> {
-    anyhow::ensure!(
-        a.rate.is_finite() && a.rate > 0.0,
-        "--rate must be positive"
-    );
-    anyhow::ensure!(
-        a.seconds.is_finite() && a.seconds > 0.0,
-        "--seconds must be positive"
-    );
+    crate::limits::rate("--rate", a.rate)?;
+    crate::limits::seconds("--seconds", a.seconds, false)?;
     let mut file = load_gait(&a.gait)?;
+    let mut warnings = Vec::new();
+    // The walk's own space (a gait file names it), else the Robonova-I's Table 1.
+    let space = file
+        .search_space()
+        .unwrap_or_else(gait::SearchSpace::table1);
+    let outside = space.outside(file.model, &file.params);
+    // The shipped presets are exempt: their provenance names the space they were found in.
+    if !outside.is_empty() && !a.allow_out_of_bounds && gait::preset(&a.gait).is_none() {
+        warnings.push(format!(
+            "{} lies outside its search space ({}): {} (--allow-out-of-bounds silences this)",
+            a.gait,
+            space.name,
+            outside.join(", ")
+        ));
+    }
     apply_transfer(&mut file, a.scale, a.period, a.ramp_steps)?;
     let gait = file.gait();
-    let mut warnings = Vec::new();
     if gait.heading.is_some() {
         warnings.push(
             "the walk's heading hold needs the torso's yaw while walking; the exported \

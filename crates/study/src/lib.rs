@@ -13,6 +13,7 @@
 //! * [`reproduce`] — the paper's study on our models and reproduction.md.
 //! * [`evaluate`](mod@evaluate) — N independent trials of one walk.
 //! * [`export`] — joint tables and the RoboBASIC program for the real Robonova-I.
+//! * [`limits`] — resource limits (durations, rates, trials, threads) checked up front.
 //! * [`walks`] — resolving GAIT and robot arguments, transfer adjustments.
 //!
 //! Optimize a Robonova-I walk in a few lines (a tiny budget here; the paper used 1500):
@@ -36,6 +37,7 @@
 pub mod config;
 pub mod evaluate;
 pub mod export;
+pub mod limits;
 pub mod objective;
 pub mod protocol;
 pub mod report;

@@ -35,7 +35,12 @@ impl ProtocolSpec {
     pub fn resolve(&self) -> Result<ExperimentConfig> {
         let mut config = match &self.file {
             None => ExperimentConfig::default(),
-            Some(path) => load_protocol_file(path)?,
+            Some(path) => {
+                let c = load_protocol_file(path)?;
+                c.check()
+                    .map_err(|e| anyhow::anyhow!("protocol file {}: {e}", path.display()))?;
+                c
+            }
         };
         if self.randomize {
             config = config.randomized();
@@ -43,6 +48,9 @@ impl ProtocolSpec {
         if self.no_push {
             config.noise.push_rate = 0.0;
         }
+        config
+            .check()
+            .map_err(|e| anyhow::anyhow!("protocol: {e}"))?;
         Ok(config)
     }
 

@@ -197,7 +197,8 @@ pub fn table6(walks: &[(String, GaitFile)]) -> String {
 /// `evaluation_trials.csv` and `report.md`.
 pub fn write_report(config: &ReportConfig) -> Result<RunReport> {
     let dir = &config.dir;
-    anyhow::ensure!(config.trials > 0, "--trials = 0: must be at least 1");
+    crate::limits::trials("--trials", config.trials)?;
+    crate::limits::threads("--threads", config.threads)?;
     // A run's config (older run directories: their config.json's own keys) and protocol.
     let (run_config, raw, exp) = crate::run::read_run(dir)?;
     let (robot_arg, algo, model) = match &run_config {

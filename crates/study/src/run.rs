@@ -282,6 +282,35 @@ pub fn optimize(
             );
         }
         let ck: Checkpoint = Checkpoint::load(&ck_path)?;
+        // A checkpoint edited by hand into valid JSON may still be inconsistent.
+        let bounds = study.bounds()?;
+        let inconsistent = |why: String| {
+            anyhow::anyhow!(
+                "--resume: checkpoint {} is inconsistent: {why}",
+                ck_path.display()
+            )
+        };
+        ck.optimizer.validate().map_err(inconsistent)?;
+        if *ck.optimizer.bounds() != bounds {
+            return Err(inconsistent(format!(
+                "its search box is not the run's ({} dimensions)",
+                bounds.dim()
+            )));
+        }
+        if ck.optimizer.algo() != config.optimizer.algo() {
+            return Err(inconsistent(format!(
+                "it holds a {} optimizer, the run's is {}",
+                ck.optimizer.algo().name(),
+                config.optimizer.algo().name()
+            )));
+        }
+        if ck.state.evaluations != ck.state.history.last().map_or(0, |h| h.evaluations)
+            || ck.state.generations != ck.state.history.len()
+        {
+            return Err(inconsistent(
+                "its evaluation count does not match its history".into(),
+            ));
+        }
         if ck.config != ck_config {
             bail!(
                 "--resume: the checkpoint in {} was made with a different configuration \

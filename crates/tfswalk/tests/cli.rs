@@ -999,3 +999,190 @@ fn reproduce_quick_writes_the_comparison() {
     // Restartable: a second call reuses the finished optimizations.
     ok(&["reproduce", "--quick", "--out", dir.to_str().unwrap()]);
 }
+
+/// The silent nonsense found by trying extreme values: each is now a one-line error naming the
+/// flag or field, its value and its range, before anything is simulated or allocated.
+#[test]
+fn extreme_values_are_clear_errors_not_wrong_answers_panics_or_hangs() {
+    let dir = "extreme";
+    fails(&["stand", "--seconds", "1e300"], "--seconds = 1e300");
+    fails(
+        &["gait", "sample", "paper:nao-cm-pso", "--duration", "1e300"],
+        "--duration = 1e300",
+    );
+    fails(
+        &["export", "learned:robonova", "--rate", "1e300"],
+        "--rate = 1e300",
+    );
+    fails(
+        &["export", "learned:robonova", "--seconds", "1e20"],
+        "--seconds = 1e20",
+    );
+    fails(
+        &[
+            "evaluate",
+            "--gait",
+            "learned:robonova",
+            "--threads",
+            "100000",
+        ],
+        "--threads = 100000",
+    );
+    let out = tmp("extreme-run");
+    fails(
+        &[
+            "optimize",
+            "--sigma0",
+            "nan",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        "--sigma0 = NaN",
+    );
+    fails(
+        &[
+            "optimize",
+            "--threads",
+            "100000",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        "threads = 100000",
+    );
+    for (name, text, field) in [
+        ("long.toml", "walk_s = 1e300\n", "walk_s = 1e300"),
+        ("zero.toml", "walk_s = 0.0\n", "walk_s = 0.0"),
+        ("runs.toml", "runs = 0\n", "runs = 0"),
+        (
+            "noise.toml",
+            "[noise]\nactuator_sd = -0.1\n",
+            "noise.actuator_sd = -0.1",
+        ),
+        (
+            "friction.toml",
+            "[randomization]\nfriction = [1.3, 0.7]\n",
+            "randomization.friction = [1.3, 0.7]",
+        ),
+        (
+            "latency.toml",
+            "[randomization]\nlatency_periods = 4294967295\n",
+            "randomization.latency_periods = 4294967295",
+        ),
+    ] {
+        let f = protocol_file(dir, name, text);
+        fails(
+            &[
+                "evaluate",
+                "--gait",
+                "learned:robonova",
+                "--protocol",
+                f.to_str().unwrap(),
+            ],
+            field,
+        );
+    }
+    assert!(!out.join("best_gait.json").exists(), "nothing was written");
+}
+
+/// A checkpoint edited by hand into valid JSON with inconsistent contents is refused on resume
+/// with a message saying what is wrong — never a panic, a hang, or a resumed run.
+#[test]
+fn an_inconsistent_checkpoint_is_refused_on_resume() {
+    let dir = tmp("bad-checkpoint");
+    let d = dir.to_str().unwrap();
+    let base = [
+        "optimize",
+        "--algo",
+        "pso",
+        "--evals",
+        "20",
+        "--runs",
+        "1",
+        "--report-trials",
+        "0",
+        "--out",
+        d,
+    ];
+    ok(&base);
+    let ck = dir.join("checkpoint.json");
+    let good = read(&ck);
+    let resume = |edit: &dyn Fn(&mut serde_json::Value), needle: &str| {
+        let mut v = json(&good);
+        edit(&mut v);
+        std::fs::write(&ck, v.to_string()).unwrap();
+        let mut args = base.to_vec();
+        args[4] = "40";
+        args.push("--resume");
+        fails(&args, needle);
+    };
+    resume(&|v| v["version"] = 2.into(), "version = 2");
+    resume(
+        &|v| {
+            v["optimizer"]["pso"]["swarm"][0]["x"]
+                .as_array_mut()
+                .unwrap()
+                .pop();
+        },
+        "particle 0",
+    );
+    resume(
+        &|v| v["optimizer"]["pso"]["swarm"] = serde_json::json!([]),
+        "swarm is empty",
+    );
+    resume(
+        &|v| v["state"]["evaluations"] = 7.into(),
+        "evaluation count",
+    );
+}
+
+#[test]
+fn a_walk_outside_the_robots_search_space_is_played_with_a_warning_naming_it() {
+    let dir = tmp("out-of-bounds");
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut g = json(&read(Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../robots/robonova/learned.json"
+    ))));
+    g["parameters"]["A"] = 5.0.into();
+    // A file naming its space is refused outright on load; without one it plays, with a warning.
+    g.as_object_mut().unwrap().remove("space");
+    let path = dir.join("big.json");
+    std::fs::write(&path, g.to_string()).unwrap();
+    let p = path.to_str().unwrap();
+    let o = tfswalk(&["evaluate", "--gait", p, "--trials", "1", "--json"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("A = 5 outside [0.01, 1]"), "{err}");
+    let o = tfswalk(&[
+        "evaluate",
+        "--gait",
+        p,
+        "--trials",
+        "1",
+        "--json",
+        "--allow-out-of-bounds",
+    ]);
+    assert!(String::from_utf8_lossy(&o.stderr).trim().is_empty());
+    let o = tfswalk(&[
+        "export",
+        p,
+        "--format",
+        "csv",
+        "--out",
+        dir.join("x.csv").to_str().unwrap(),
+    ]);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("A = 5 outside"));
+    // optimize --init refuses it.
+    fails(
+        &[
+            "optimize",
+            "--algo",
+            "cmaes",
+            "--init",
+            p,
+            "--out",
+            dir.join("run").to_str().unwrap(),
+        ],
+        "outside the search space",
+    );
+}

@@ -92,11 +92,29 @@ impl Robot {
                     names(&model, MjtObjBase::mjOBJ_BODY, nbody),
                 )
             })?;
-        if spec.control_period.is_nan() || spec.control_period <= 0.0 {
+        if !(spec.control_period.is_finite()
+            && spec.control_period > 0.0
+            && spec.control_period <= 1.0)
+        {
             return Err(invalid(
                 "control_period",
-                format!("must be positive, got {}", spec.control_period),
+                format!("= {:?}: must be a period in (0, 1] s", spec.control_period),
             ));
+        }
+        if !(spec.spawn_height.is_finite() && spec.spawn_height > 0.0 && spec.spawn_height <= 100.0)
+        {
+            return Err(invalid(
+                "spawn_height",
+                format!("= {:?}: must be a height in (0, 100] m", spec.spawn_height),
+            ));
+        }
+        for (f, v) in [
+            ("fall.min_height", spec.fall.min_height),
+            ("fall.min_up", spec.fall.min_up),
+        ] {
+            if !v.is_finite() {
+                return Err(invalid(f, format!("= {v:?}: must be a finite number")));
+            }
         }
         let dt = model.opt().timestep;
         let control_steps = (spec.control_period / dt).round().max(1.0) as usize;

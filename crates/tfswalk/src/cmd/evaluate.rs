@@ -31,6 +31,9 @@ pub struct EvaluateArgs {
     /// from 0 (default: the gait file's "startup", else the paper's 3).
     #[arg(long, value_name = "STEPS")]
     pub ramp_steps: Option<f64>,
+    /// Play a walk outside the robot's search space without the warning on stderr.
+    #[arg(long)]
+    pub allow_out_of_bounds: bool,
     /// Print one JSON object on stdout.
     #[arg(long)]
     pub json: bool,
@@ -66,6 +69,7 @@ impl EvaluateArgs {
             scale: self.scale,
             period: self.period,
             ramp_steps: self.ramp_steps,
+            allow_out_of_bounds: self.allow_out_of_bounds,
         }
     }
 }
@@ -98,7 +102,11 @@ pub fn run(a: EvaluateArgs) -> Result<()> {
         robot,
         draws,
         stats,
+        warnings,
     } = study::evaluate(&a.config())?;
+    for w in &warnings {
+        eprintln!("warning: {w}");
+    }
     if let Some(dir) = &a.out {
         let title = format!(
             "Torso X–Y paths: {} on {robot}, {} trials",

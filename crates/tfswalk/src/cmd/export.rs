@@ -47,6 +47,10 @@ pub struct ExportArgs {
     /// robots/robonova/servos.toml.
     #[arg(long)]
     pub servo_map: Option<PathBuf>,
+    /// Export a walk outside its search space (the gait file's, else Table 1) without the
+    /// warning on stderr.
+    #[arg(long)]
+    pub allow_out_of_bounds: bool,
     /// Write here instead of stdout.
     #[arg(long, short)]
     pub out: Option<PathBuf>,
@@ -73,6 +77,7 @@ pub fn run(a: ExportArgs) -> Result<()> {
         ramp_steps: a.ramp_steps,
         seconds: a.seconds,
         servo_map: a.servo_map,
+        allow_out_of_bounds: a.allow_out_of_bounds,
     })?;
     for w in &e.warnings {
         eprintln!("warning: {w}");

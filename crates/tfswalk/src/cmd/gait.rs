@@ -1,7 +1,7 @@
 //! `tfswalk gait show|sample`: inspect a walk and sample its joint targets.
 
 use super::util::{load_gait, write_atomic};
-use anyhow::{Result, bail};
+use anyhow::Result;
 use clap::Subcommand;
 use gait::{GAIT_JOINTS, SearchSpace};
 use std::fmt::Write;
@@ -42,12 +42,8 @@ pub fn run(cmd: GaitCmd) -> Result<()> {
             rate,
             out,
         } => {
-            if !(duration.is_finite() && duration >= 0.0) {
-                bail!("--duration must be a non-negative number of seconds, got {duration}");
-            }
-            if !(rate.is_finite() && rate > 0.0) {
-                bail!("--rate must be a positive number of samples per second, got {rate}");
-            }
+            study::limits::seconds("--duration", duration, true)?;
+            study::limits::rate("--rate", rate)?;
             let csv = sample_csv(&load_gait(&gait)?.gait(), duration, rate);
             match out {
                 Some(path) => write_atomic(&path, &csv),

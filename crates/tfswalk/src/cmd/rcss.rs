@@ -101,7 +101,7 @@ pub fn run(c: RcssCmd) -> Result<()> {
     match c {
         RcssCmd::Serve(a) => serve(a),
         RcssCmd::Play(a) => {
-            anyhow::ensure!(a.seconds > 0.0, "--seconds must be positive");
+            study::limits::seconds("--seconds", a.seconds, false)?;
             let cfg = ExperimentConfig {
                 walk_s: a.seconds,
                 ..league_protocol()
@@ -197,7 +197,7 @@ pub fn trials(
     cfg: &ExperimentConfig,
     server: &ServerArgs,
 ) -> Result<(Vec<(RunResult, Trajectory)>, String)> {
-    anyhow::ensure!(n > 0, "--trials must be at least 1");
+    study::limits::trials("--trials", n)?;
     anyhow::ensure!(
         server.timeout.is_finite() && server.timeout > 0.0,
         "--timeout must be positive"

@@ -79,10 +79,7 @@ pub struct StandArgs {
 
 /// Runs `tfswalk stand`.
 pub fn stand(a: StandArgs) -> Result<()> {
-    anyhow::ensure!(
-        a.seconds.is_finite() && a.seconds > 0.0,
-        "--seconds must be positive"
-    );
+    study::limits::seconds("--seconds", a.seconds, false)?;
     let robot = load_robot(&a.robot)?;
     let gait = load_gait(a.gait.as_deref().unwrap_or(default_gait(&robot)))?.gait();
     let r = sim::stand::stand(&robot, &gait, a.seconds, a.noise, a.seed);
