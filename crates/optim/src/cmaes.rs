@@ -336,7 +336,7 @@ impl Cmaes {
             .chain(self.pc.iter())
             .chain(self.c.iter())
             .all(|v| v.is_finite());
-        if !finite || !(self.sigma.is_finite() && self.sigma > 0.0) {
+        if !(finite && self.sigma.is_finite() && self.sigma > 0.0) {
             return Err("the CMA-ES state holds a non-finite value or a step size ≤ 0".into());
         }
         if self.k.lambda < 2 || self.k.weights.len() != self.k.mu || self.k.mu == 0 {

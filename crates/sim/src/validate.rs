@@ -45,7 +45,7 @@ impl ExperimentConfig {
         let phase = format!("a number of seconds in [0, {MAX_PHASE_S}]");
         in_range("settle_s", self.settle_s, 0.0, MAX_PHASE_S, &phase)?;
         let walk = format!("a number of seconds in (0, {MAX_PHASE_S}]");
-        if !(self.walk_s > 0.0) {
+        if self.walk_s.is_nan() || self.walk_s <= 0.0 {
             return Err(bad("walk_s", format!("{:?}", self.walk_s), &walk));
         }
         in_range("walk_s", self.walk_s, 0.0, MAX_PHASE_S, &walk)?;
