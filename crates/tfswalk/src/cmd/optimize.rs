@@ -155,11 +155,10 @@ pub struct OptimizeArgs {
     #[arg(long, value_name = "GENERATIONS")]
     pub stagnation: Option<usize>,
     /// Selection stage, an addition beside the paper's protocol (0 = off): after the budget,
-    /// re-evaluate the last N distinct best-so-far walks (and, with cmaes, the final mean) over
-    /// --select-trials trials each, all with the same noise draws, and write the one with the
-    /// fewest falls, then the highest mean fitness, to selected_gait.json (the table of all of
-    /// them to selection.csv). A 3-run evaluation can be fooled by lucky draws; this cannot as
-    /// easily.
+    /// re-evaluate the last N distinct best-so-far walks (and, with cmaes, the final mean) with
+    /// the same noise draws — raced, or --select-trials trials each (--select-method) — and
+    /// write the pick to selected_gait.json (the table of all of them to selection.csv). A 3-run
+    /// evaluation can be fooled by lucky draws; this cannot as easily.
     #[arg(long, default_value_t = 0)]
     pub select: usize,
     /// Trials per candidate of the selection stage (--select); with racing, the most a
