@@ -5,8 +5,8 @@
 //! * [`space`] — search spaces (Table 1, Table 9, custom) with named bounds and unit-cube mapping.
 //! * [`tfs`] — the gait equations (eq. 1, 2, 5, 6; XM's terms added to them), the start-up ramp and
 //!   joint targets.
-//! * [`file`] — gait files (JSON) with optional transfer adjustments.
-//! * [`preset`] — the paper's published best parameter sets (Tables 6 and 10).
+//! * [`file`](mod@file) — gait files (JSON) with optional transfer adjustments.
+//! * [`preset`](mod@preset) — the paper's published best parameter sets (Tables 6 and 10).
 //! * [`steer`] — heading hold: optional closed-loop steering (this project's, not the paper's).
 //! * [`template`] — a walk without its parameter values (model, knee, heading hold, start-up).
 //!

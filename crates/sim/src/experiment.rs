@@ -37,7 +37,7 @@ pub struct ExperimentConfig {
     /// Forward progress (m) below which P3 applies.
     pub stayed_threshold: f64,
     /// Horizontal torso drift (m) during settling, beyond the shift the posture itself causes
-    /// ([`Robot::posture_shift`]), above which the posture counts as not held (P2).
+    /// ([`crate::robot::Robot::posture_shift`]), above which the posture counts as not held (P2).
     pub posture_drift: f64,
     /// Evaluation noise.
     pub noise: NoiseConfig,
@@ -63,7 +63,7 @@ impl Default for ExperimentConfig {
 }
 
 impl ExperimentConfig {
-    /// This protocol with domain randomization on: its own [randomization] ranges when it has
+    /// This protocol with domain randomization on: its own `[randomization]` ranges when it has
     /// them, else the defaults in [`crate::noise`]. The one rule for `--randomize` and for the
     /// transfer leg of `optimize --transfer-scale`.
     pub fn randomized(&self) -> ExperimentConfig {

@@ -23,7 +23,7 @@ pub struct JointSpec {
 /// How one gait joint drives its model joint: model angle = `sign` × gait angle + `offset`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GaitLink {
-    /// Index into [`Robot::actuated`].
+    /// Index into [`super::Robot::actuated`].
     pub index: usize,
     /// +1 or −1.
     pub sign: f64,
