@@ -282,6 +282,13 @@ pub fn optimize(
             );
         }
         let ck: Checkpoint = Checkpoint::load(&ck_path)?;
+        if ck.config != ck_config {
+            bail!(
+                "--resume: the checkpoint in {} was made with a different configuration \
+                 (robot, space, walk, optimizer, runs, seed, init or protocol); see its config.json",
+                dir.display()
+            );
+        }
         // A checkpoint edited by hand into valid JSON may still be inconsistent.
         let bounds = study.bounds()?;
         let inconsistent = |why: String| {
@@ -310,13 +317,6 @@ pub fn optimize(
             return Err(inconsistent(
                 "its evaluation count does not match its history".into(),
             ));
-        }
-        if ck.config != ck_config {
-            bail!(
-                "--resume: the checkpoint in {} was made with a different configuration \
-                 (robot, space, walk, optimizer, runs, seed, init or protocol); see its config.json",
-                dir.display()
-            );
         }
         (ck.optimizer, ck.state)
     } else {
