@@ -379,39 +379,46 @@ impl Cmaes {
     /// The classic update's restart rule (tfswalk before 2026-12-16): a tiny step, an
     /// ill-conditioned covariance or flat generation bests.
     fn stalled(&self) -> bool {
-        let n = self.bounds.dim() as f64;
-        let max_sd = (0..self.c.nrows())
-            .map(|i| self.c[(i, i)].sqrt())
-            .fold(0.0, f64::max);
-        let dmax = self.d.max();
-        let dmin = self.d.min().max(1e-300);
-        let window = 10 + (30.0 * n / self.k.lambda as f64).ceil() as usize;
+        let window = self.history_window();
         let flat = self.recent_best.len() >= window && {
             let tail = &self.recent_best[self.recent_best.len() - window..];
             let hi = tail.iter().copied().fold(f64::NEG_INFINITY, f64::max);
             let lo = tail.iter().copied().fold(f64::INFINITY, f64::min);
             hi - lo < 1e-12
         };
-        self.sigma * max_sd < 1e-12 || (dmax / dmin).powi(2) > 1e14 || flat
+        self.sigma * self.max_coordinate_sd() < 1e-12 || self.condition() > 1e14 || flat
+    }
+
+    /// The largest coordinate standard deviation of C (before σ): max √C_ii.
+    fn max_coordinate_sd(&self) -> f64 {
+        (0..self.c.nrows())
+            .map(|i| self.c[(i, i)].sqrt())
+            .fold(0.0, f64::max)
+    }
+
+    /// The condition number of C, (max D / min D)².
+    fn condition(&self) -> f64 {
+        (self.d.max() / self.d.min().max(1e-300)).powi(2)
+    }
+
+    /// The generations of recent bests that `tolfun` (and the classic flat rule) look back on:
+    /// 10 + ⌈30 D/λ⌉.
+    fn history_window(&self) -> usize {
+        10 + (30.0 * self.bounds.dim() as f64 / self.k.lambda as f64).ceil() as usize
     }
 
     /// The termination criterion that holds now, if any (see the module docs).
     fn criterion(&self) -> Option<Termination> {
         let n = self.bounds.dim() as f64;
         let lambda = self.k.lambda as f64;
-        let dmax = self.d.max();
-        let dmin = self.d.min().max(1e-300);
-        if (dmax / dmin).powi(2) > 1e14 {
+        if self.condition() > 1e14 {
             return Some(Termination::ConditionCov);
         }
-        let max_sd = (0..self.c.nrows())
-            .map(|i| self.c[(i, i)].sqrt())
-            .fold(0.0, f64::max);
         let max_pc = self.pc.iter().fold(0.0, |m: f64, v| m.max(v.abs()));
-        if self.sigma * max_sd.max(max_pc) < 1e-11 {
+        if self.sigma * self.max_coordinate_sd().max(max_pc) < 1e-11 {
             return Some(Termination::TolX);
         }
-        let window = 10 + (30.0 * n / lambda).ceil() as usize;
+        let window = self.history_window();
         if self.recent_best.len() >= window {
             let tail = &self.recent_best[self.recent_best.len() - window..];
             let values = tail

@@ -262,23 +262,19 @@ impl OptimizeConfig {
                 s += &format!(" --transfer-protocol {}", p.display());
             }
         }
-        if let OptimizerConfig::Cmaes(c) = &self.optimizer
-            && c.update == optim::CovarianceUpdate::Classic
-        {
-            s += " --cmaes-update classic";
-        }
-        if let OptimizerConfig::Cmaes(c) = &self.optimizer
-            && c.restarts
-        {
-            s += " --ipop";
-        }
-        if let OptimizerConfig::Cmaes(c) = &self.optimizer
-            && c.noise_handling == optim::NoiseHandling::Uh
-        {
-            s += &format!(
-                " --noise-handling uh --max-evaluations {}",
-                c.max_evaluations
-            );
+        if let OptimizerConfig::Cmaes(c) = &self.optimizer {
+            if c.update == optim::CovarianceUpdate::Classic {
+                s += " --cmaes-update classic";
+            }
+            if c.restarts {
+                s += " --ipop";
+            }
+            if c.noise_handling == optim::NoiseHandling::Uh {
+                s += &format!(
+                    " --noise-handling uh --max-evaluations {}",
+                    c.max_evaluations
+                );
+            }
         }
         if let Some(i) = &self.init {
             s += &format!(" --init {i}");

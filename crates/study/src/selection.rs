@@ -5,7 +5,7 @@
 use crate::objective::Objective;
 use crate::stats::{TrialStats, param_columns, param_values};
 use crate::write_atomic;
-use anyhow::{Context, Result};
+use anyhow::Result;
 use gait::GaitFile;
 use optim::{AnyOptimizer, RunState};
 use serde::{Deserialize, Serialize};
@@ -113,7 +113,7 @@ pub fn select(
                         .partial_cmp(&(q.falls, -q.fitness_mean))
                         .unwrap_or(std::cmp::Ordering::Equal)
                 })
-                .context("the selection stage has no candidate (empty history)")?;
+                .expect("the candidates are not empty (checked above)");
             (
                 candidates,
                 pick,

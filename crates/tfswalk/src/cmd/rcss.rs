@@ -203,7 +203,6 @@ pub fn trials(
         "--timeout must be positive"
     );
     let robot = load_robot(robot)?;
-    rcss::trial::league_model(&robot)?;
     let gait = load_gait(gait)?.gait();
     let at = match &server.server {
         None => ServerAt::Own,
