@@ -1,9 +1,10 @@
-//! Reports: line charts written as PNG and SVG with an embedded font (DejaVu Sans, so the output
+//! Reports: 3D replays of walks, line charts written as PNG and SVG with an embedded font (DejaVu Sans, so the output
 //! is the same on every machine and needs no system font libraries), and Markdown tables.
 //!
 //! * [`plot`] — one chart type ([`plot::Chart`]: titled, labelled axes with units, a legend, line
 //!   or point series) rendered to both formats.
 //! * [`table`] — Markdown tables.
+//! * [`replay`] — walks played in 3D in one self-contained HTML file (three.js embedded).
 //!
 //! ```
 //! let md = report::markdown_table(&["walk", "x (m)"], &[vec!["learned:t1".into(), "11.04".into()]]);
@@ -11,6 +12,7 @@
 //! ```
 
 pub mod plot;
+pub mod replay;
 pub mod table;
 
 pub use plot::{Chart, PlotError, Series, SeriesStyle};

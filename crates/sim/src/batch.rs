@@ -3,11 +3,15 @@
 //! (seed, candidate index, run index), never from the worker, so results are bit-identical for any
 //! thread count and order.
 
-use crate::experiment::{DrDraw, Evaluation, ExperimentConfig, RunResult, Trajectory, run_once};
+use crate::episode::run_episode;
+use crate::experiment::{DrDraw, Evaluation, ExperimentConfig, RunResult, Trajectory};
+use crate::film::{Film, Filmed, Scene, frame_every};
 use crate::noise::stream;
+use crate::plant::MujocoPlant;
 use crate::robot::Robot;
 use gait::Gait;
 use mujoco_rs::prelude::*;
+use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use std::sync::Arc;
 
@@ -49,21 +53,66 @@ impl Evaluator {
         run: u64,
         log: Option<&mut Trajectory>,
     ) -> RunResult {
+        self.with_plant(data, seed, index, run, |data, dr, rng| {
+            let mut plant = MujocoPlant::new(&self.robot, data, &self.config, dr);
+            let res = run_episode(&mut plant, &self.robot, gait, &self.config, rng, log);
+            match res {
+                Ok(r) => r,
+                Err(never) => match never {},
+            }
+        })
+    }
+
+    /// Run `run` of candidate `index` (the very run [`Evaluator::run`] makes), filmed at `fps`
+    /// frames per second: its outcome, its trajectory and the poses of `scene`'s bodies.
+    pub fn film(
+        &self,
+        scene: &Scene,
+        gait: &Gait,
+        seed: u64,
+        index: u64,
+        run: u64,
+        fps: f64,
+    ) -> (RunResult, Trajectory, Film) {
+        let mut data = MjData::new(&self.robot.model);
+        let every = frame_every(self.robot.spec.control_period, fps);
+        self.with_plant(&mut data, seed, index, run, |data, dr, rng| {
+            let plant = MujocoPlant::new(&self.robot, data, &self.config, dr);
+            let mut log = Trajectory::default();
+            let mut filmed = Filmed::new(plant, scene, every);
+            let res = run_episode(
+                &mut filmed,
+                &self.robot,
+                gait,
+                &self.config,
+                rng,
+                Some(&mut log),
+            );
+            let res = match res {
+                Ok(r) => r,
+                Err(never) => match never {},
+            };
+            (res, log, filmed.finish())
+        })
+    }
+
+    /// Calls `f` with the simulation state of candidate `index`, run `run` (`data`, or one of a
+    /// randomized copy of the model when randomization is on), its randomization draw and the
+    /// run's noise stream, past the draw.
+    fn with_plant<T>(
+        &self,
+        data: &mut MjData<&MjModel>,
+        seed: u64,
+        index: u64,
+        run: u64,
+        f: impl FnOnce(&mut MjData<&MjModel>, Option<&DrDraw>, &mut ChaCha8Rng) -> T,
+    ) -> T {
         let mut rng = stream(seed, index, run);
         match self.draw_from(&mut rng) {
-            None => run_once(&self.robot, data, gait, &self.config, &mut rng, None, log),
+            None => f(data, None, &mut rng),
             Some(draw) => {
                 let model = draw.apply(&self.robot);
-                let mut d = MjData::new(&model);
-                run_once(
-                    &self.robot,
-                    &mut d,
-                    gait,
-                    &self.config,
-                    &mut rng,
-                    Some(&draw),
-                    log,
-                )
+                f(&mut MjData::new(&model), Some(&draw), &mut rng)
             }
         }
     }

@@ -9,6 +9,7 @@
 //! * [`episode`] — the one walk task (settle, ramp, heading hold, fall rule, eq. 9) over a [`episode::Plant`].
 //! * [`plant`] — the in-process MuJoCo plant (servo model, latency, backlash, pushes).
 //! * [`randomization`] — a run's domain-randomization draw.
+//! * [`film`] — a trial filmed for a replay: the visible geometry and the bodies' poses.
 //! * [`batch`] — parallel batch evaluation over all cores, bit-identical for any thread count.
 //! * [`stand`] — holding the initial posture (the `stand` command).
 //! * [`validate`] — the valid range of every protocol field.
@@ -27,6 +28,7 @@ pub mod batch;
 pub mod bench;
 pub mod episode;
 pub mod experiment;
+pub mod film;
 pub mod noise;
 pub mod plant;
 pub mod randomization;
@@ -37,6 +39,7 @@ pub mod validate;
 
 pub use batch::Evaluator;
 pub use experiment::{DrDraw, Evaluation, ExperimentConfig, RunResult, Trajectory};
+pub use film::{Film, Scene};
 /// The MuJoCo bindings this crate is built on, for dependents that hold simulation state.
 pub use mujoco_rs;
 pub use noise::{DomainRandomization, NoiseConfig};

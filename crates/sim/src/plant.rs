@@ -93,6 +93,11 @@ impl<'a, M: ModelType> MujocoPlant<'a, M> {
             warnings_before,
         }
     }
+
+    /// The simulation state it plays on.
+    pub fn data(&self) -> &MjData<M> {
+        self.data
+    }
 }
 
 impl<M: ModelType> Plant for MujocoPlant<'_, M> {

@@ -2,7 +2,7 @@
 
 use crate::config::EvaluateConfig;
 use crate::stats::{DrawColumns, TrialStats, draw_columns};
-use crate::walks::{apply_transfer, load_gait, load_robot};
+use crate::walks::{load_robot, prepare_walk};
 use anyhow::Result;
 use sim::{Evaluator, RunResult, Trajectory};
 use std::sync::Arc;
@@ -27,21 +27,16 @@ pub fn evaluate(config: &EvaluateConfig) -> Result<Trials> {
     crate::limits::trials("--trials", config.trials)?;
     crate::limits::threads("--threads", config.threads)?;
     let robot = Arc::new(load_robot(&config.robot)?);
-    let mut file = load_gait(&config.gait)?;
     let mut warnings = Vec::new();
-    let outside = robot.space.outside(file.model, &file.params);
-    // The shipped presets are exempt: their provenance names the space they were found in.
-    if !outside.is_empty() && !config.allow_out_of_bounds && gait::preset(&config.gait).is_none() {
-        warnings.push(format!(
-            "{} lies outside {}'s search space ({}): {} (--allow-out-of-bounds silences this)",
-            config.gait,
-            robot.name(),
-            robot.space.name,
-            outside.join(", ")
-        ));
-    }
-    apply_transfer(&mut file, config.scale, config.period, config.ramp_steps)?;
-    let gait = file.gait();
+    let gait = prepare_walk(
+        &robot,
+        &config.gait,
+        config.scale,
+        config.period,
+        config.ramp_steps,
+        config.allow_out_of_bounds,
+        &mut warnings,
+    )?;
     let ev = Evaluator::new(robot.clone(), config.protocol.resolve()?, config.threads);
     let draws = draw_columns(&ev, config.seed, config.trials);
     let results = ev.trials(&gait, config.trials, config.seed, 0);

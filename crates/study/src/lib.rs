@@ -10,6 +10,7 @@
 //! * [`stats`] — Table 11 statistics and the per-trial CSV.
 //! * [`run`] — an optimization run, its directory layout, resume rules and provenance.
 //! * [`report`] — the report of a run: charts (PNG, SVG) and report.md with the paper's tables.
+//! * [`replay`](mod@replay) — walks filmed in one trial each, as a self-contained 3D HTML page.
 //! * [`reproduce`] — the paper's study on our models and reproduction.md.
 //! * [`evaluate`](mod@evaluate) — N independent trials of one walk.
 //! * [`export`] — joint tables and the RoboBASIC program for the real Robonova-I.
@@ -40,6 +41,7 @@ pub mod export;
 pub mod limits;
 pub mod objective;
 pub mod protocol;
+pub mod replay;
 pub mod report;
 pub mod reproduce;
 pub mod run;
@@ -52,6 +54,7 @@ pub use config::{EvaluateConfig, OptimizeConfig, Selection, TransferLeg};
 pub use evaluate::{Trials, evaluate};
 pub use objective::Objective;
 pub use protocol::ProtocolSpec;
+pub use replay::{Replay, ReplayConfig, replay};
 pub use run::{Outcome, Study, optimize};
 pub use stats::TrialStats;
 

@@ -1,7 +1,8 @@
 //! The report of an optimization run (`tfswalk report DIR`): convergence (the paper's Figs. 5–6),
 //! the best walk's joint trajectories (Fig. 11), the X–Y torso paths of its evaluation trials
-//! (Fig. 9), as PNG and SVG, and `report.md` with Tables 5, 6 and 11 in the paper's layout; plus
-//! the charts and tables the reproduction and `evaluate --out` share.
+//! (Fig. 9), as PNG and SVG, a 3D replay of its first trial (`replay.html`), and `report.md` with
+//! Tables 5, 6 and 11 in the paper's layout; plus the charts and tables the reproduction and
+//! `evaluate --out` share.
 
 use crate::stats::{TrialStats, draw_columns, trials_csv};
 use crate::walks::load_robot;
@@ -276,6 +277,22 @@ pub fn write_report(config: &ReportConfig) -> Result<RunReport> {
         table11_rows.push(table11_row(&name, &TrialStats::of(&runs)));
         table6_rows.push((name, selected));
     }
+    // Trial 0 of the evaluation above, filmed: the best walk (and the selection's pick beside it).
+    let lanes: Vec<(String, Gait)> = table6_rows
+        .iter()
+        .map(|(name, file)| (name.clone(), file.gait()))
+        .collect();
+    let replay = crate::replay::film(
+        robot.clone(),
+        exp.clone(),
+        &lanes,
+        config.seed,
+        0,
+        30.0,
+        None,
+    )?;
+    let replay_path = dir.join("replay.html");
+    crate::replay::write_replay(&replay_path, &replay)?;
     let md = format!(
         "# Report: {label}\n\n\
          Run directory `{}`; command: `{}`.\n\n\
@@ -285,7 +302,8 @@ pub fn write_report(config: &ReportConfig) -> Result<RunReport> {
          selection stage, its pick too)\n\n{}\n\
          ## Figures\n\n\
          ![convergence](convergence.png) ![joints](joints.png) ![xy](xy.png)\n\n\
-         (also as SVG; trials in evaluation_trials.csv, statistics in evaluation.json)\n",
+         (also as SVG; trials in evaluation_trials.csv, statistics in evaluation.json)\n\n\
+         [replay.html](replay.html): trial 0 of those trials in 3D — open it in a browser.\n",
         dir.display(),
         best.provenance
             .as_ref()
@@ -315,6 +333,7 @@ pub fn write_report(config: &ReportConfig) -> Result<RunReport> {
     write_atomic(&dir.join("report.md"), &md)?;
     let mut files: Vec<PathBuf> = written.into_iter().flatten().chain(xy).collect();
     files.extend(["report.md", "evaluation.json", "evaluation_trials.csv"].map(|f| dir.join(f)));
+    files.push(replay_path);
     Ok(RunReport {
         label,
         files,

@@ -3,7 +3,7 @@
 //! `--ramp-steps`.
 
 use anyhow::{Context, Result, bail};
-use gait::GaitFile;
+use gait::{Gait, GaitFile};
 use sim::Robot;
 use std::path::Path;
 
@@ -64,4 +64,31 @@ pub fn apply_transfer(
         file.ramp_steps = r;
     }
     Ok(())
+}
+
+/// The walk `arg` (a preset or a gait file) ready to play on `robot`: loaded, with the transfer
+/// adjustments applied. A walk outside the robot's search space adds a warning to `warnings`
+/// unless `allow_out_of_bounds` (the shipped presets are exempt: their provenance names the space
+/// they were found in). Shared by `evaluate` and `replay`, so both play the same walk.
+pub fn prepare_walk(
+    robot: &Robot,
+    arg: &str,
+    scale: Option<f64>,
+    period: Option<f64>,
+    ramp_steps: Option<f64>,
+    allow_out_of_bounds: bool,
+    warnings: &mut Vec<String>,
+) -> Result<Gait> {
+    let mut file = load_gait(arg)?;
+    let outside = robot.space.outside(file.model, &file.params);
+    if !outside.is_empty() && !allow_out_of_bounds && gait::preset(arg).is_none() {
+        warnings.push(format!(
+            "{arg} lies outside {}'s search space ({}): {} (--allow-out-of-bounds silences this)",
+            robot.name(),
+            robot.space.name,
+            outside.join(", ")
+        ));
+    }
+    apply_transfer(&mut file, scale, period, ramp_steps)?;
+    Ok(file.gait())
 }

@@ -34,6 +34,10 @@ enum Command {
     /// Measure simulation throughput: bare mj_step against the full evaluator, and evaluations
     /// per second with 1 and all threads.
     Bench(cmd::bench::BenchArgs),
+    /// Watch a walk: film one trial (the one `evaluate --seed S` scores) and write one
+    /// self-contained HTML page that plays it in 3D in any browser, offline; several walks side by
+    /// side with --gait.
+    Replay(cmd::replay::ReplayArgs),
     /// Plot and tabulate an optimization run: convergence, joint and X-Y trajectories (PNG and
     /// SVG), report.md with Tables 5, 6 and 11.
     Report(cmd::report::ReportArgs),
@@ -86,6 +90,7 @@ fn main() -> ExitCode {
         Command::Optimize(a) => cmd::optimize::run(a),
         Command::Bench(a) => cmd::bench::run(a),
         Command::Rcss(c) => cmd::rcss::run(c),
+        Command::Replay(a) => cmd::replay::run(a),
         Command::Report(a) => cmd::report::run(a),
         Command::Export(a) => cmd::export::run(a),
         Command::Reproduce(a) => cmd::reproduce::run(a),

@@ -902,7 +902,27 @@ fn optimize_writes_its_report_and_report_rewrites_it() {
     }
     let md = read(&dir.join("report.md"));
     assert!(md.contains("Table 5") && md.contains("Table 6") && md.contains("Table 11"));
+    assert!(md.contains("[replay.html](replay.html)"));
+    // The best walk's replay plays trial 0 of the report's evaluation.
+    let doc = report::replay::read(&read(&dir.join("replay.html"))).unwrap();
+    let first = std::fs::read_to_string(dir.join("evaluation_trials.csv")).unwrap();
+    let x0: f64 = first
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .nth(1)
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert_eq!(doc.lanes.len(), 1);
+    assert!(
+        (doc.lanes[0].outcome.x - x0).abs() < 1e-5,
+        "{} vs {x0}",
+        doc.lanes[0].outcome.x
+    );
     let out = ok(&["report", d, "--trials", "2"]);
+    assert!(out.contains("replay.html"));
     assert!(out.contains("report.md"));
     let ev = read_json(&dir.join("evaluation.json"));
     assert_eq!(ev["trials"], 2);

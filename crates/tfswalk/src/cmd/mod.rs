@@ -7,6 +7,7 @@ pub mod optim;
 pub mod optimize;
 pub mod protocol;
 pub mod rcss;
+pub mod replay;
 pub mod report;
 pub mod reproduce;
 pub mod robot;

@@ -1,0 +1,299 @@
+//! A replay (`tfswalk replay`): one trial of each of one or more walks, filmed, written as one
+//! self-contained HTML page ([`report::replay`]) that plays them side by side in 3D.
+//!
+//! Each walk plays the very trial that `tfswalk evaluate --seed S` scores as its trial `trial`
+//! (noise stream (S, 0, trial), the same randomization draw, the same protocol), so what a user
+//! watches is what the numbers say. Walks are drawn in lanes `lane_spacing` apart; their poses are
+//! the simulation's own.
+
+use crate::protocol::ProtocolSpec;
+use crate::walks::{load_robot, prepare_walk};
+use anyhow::{Result, bail, ensure};
+use gait::Gait;
+use report::replay::{FORMAT, Lane, Outcome, Packed, ReplayDoc, ReplayGeom, ReplayMesh, VERSION};
+use serde::{Deserialize, Serialize};
+use sim::film::Shape;
+use sim::{Evaluator, ExperimentConfig, Film, Robot, RunResult, Scene, Trajectory};
+use std::path::Path;
+use std::sync::Arc;
+
+/// The frame rates a replay may be filmed at (frames per second).
+pub const FPS_RANGE: std::ops::RangeInclusive<f64> = 5.0..=120.0;
+
+/// What to replay.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ReplayConfig {
+    /// A bundled robot or a robot description .toml.
+    pub robot: String,
+    /// The walks (presets or gait files), one lane each.
+    pub gaits: Vec<String>,
+    /// Seed of the trials' noise (as `evaluate --seed`).
+    pub seed: u64,
+    /// Which trial of that seed (`evaluate`'s trial numbering, from 0).
+    pub trial: u64,
+    /// Walking time (s); the protocol's (20 s) when absent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub seconds: Option<f64>,
+    /// Frames per second ([`FPS_RANGE`]); the rate filmed is the nearest one at or above it that
+    /// falls on the robot's control periods.
+    pub fps: f64,
+    /// The experiment protocol.
+    pub protocol: ProtocolSpec,
+    /// Multiply every amplitude.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub scale: Option<f64>,
+    /// Override the period T (s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub period: Option<f64>,
+    /// Override the start-up ramp (steps).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ramp_steps: Option<f64>,
+    /// Play a walk outside the robot's search space without a warning.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub allow_out_of_bounds: bool,
+    /// Distance between lanes (m); 1.5 × the robot's height, at least 0.6 m, when absent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lane_spacing: Option<f64>,
+}
+
+impl Default for ReplayConfig {
+    fn default() -> Self {
+        ReplayConfig {
+            robot: "robonova".into(),
+            gaits: vec!["learned:robonova".into()],
+            seed: 1,
+            trial: 0,
+            seconds: None,
+            fps: 30.0,
+            protocol: ProtocolSpec::default(),
+            scale: None,
+            period: None,
+            ramp_steps: None,
+            allow_out_of_bounds: false,
+            lane_spacing: None,
+        }
+    }
+}
+
+/// A filmed replay.
+pub struct Replay {
+    /// The document the page embeds.
+    pub doc: ReplayDoc,
+    /// Each walk's trial outcome and trajectory, in lane order.
+    pub trials: Vec<(RunResult, Trajectory)>,
+    /// Warnings for the user (a walk outside the robot's search space).
+    pub warnings: Vec<String>,
+}
+
+impl Replay {
+    /// The walks that did not hold their initial posture while settling (P2): a replay shows
+    /// them, and the command reports them as an error.
+    pub fn unsettled(&self) -> Vec<&str> {
+        self.doc
+            .lanes
+            .iter()
+            .filter(|l| l.outcome.unstable)
+            .map(|l| l.label.as_str())
+            .collect()
+    }
+}
+
+/// Films the replay `config` describes.
+pub fn replay(config: &ReplayConfig) -> Result<Replay> {
+    ensure!(
+        !config.gaits.is_empty(),
+        "replay: no walk given (GAIT or --gait)"
+    );
+    ensure!(
+        config.gaits.len() <= 16,
+        "replay: {} walks given: at most 16 lanes",
+        config.gaits.len()
+    );
+    ensure!(
+        FPS_RANGE.contains(&config.fps),
+        "--fps = {:?}: must be in [{}, {}] frames per second",
+        config.fps,
+        FPS_RANGE.start(),
+        FPS_RANGE.end()
+    );
+    if let Some(s) = config.seconds {
+        crate::limits::seconds("--seconds", s, false)?;
+    }
+    if let Some(w) = config.lane_spacing {
+        ensure!(
+            w.is_finite() && (0.0..=100.0).contains(&w),
+            "--lane-spacing = {w:?}: must be a distance in [0, 100] m"
+        );
+    }
+    let robot = Arc::new(load_robot(&config.robot)?);
+    let mut protocol = config.protocol.resolve()?;
+    if let Some(s) = config.seconds {
+        protocol.walk_s = s;
+        protocol
+            .check()
+            .map_err(|e| anyhow::anyhow!("protocol: {e}"))?;
+    }
+    let mut warnings = Vec::new();
+    let gaits = config
+        .gaits
+        .iter()
+        .map(|g| {
+            prepare_walk(
+                &robot,
+                g,
+                config.scale,
+                config.period,
+                config.ramp_steps,
+                config.allow_out_of_bounds,
+                &mut warnings,
+            )
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let walks: Vec<(String, Gait)> = config.gaits.iter().cloned().zip(gaits).collect();
+    let mut r = film(
+        robot,
+        protocol,
+        &walks,
+        config.seed,
+        config.trial,
+        config.fps,
+        config.lane_spacing,
+    )?;
+    r.warnings = warnings;
+    Ok(r)
+}
+
+/// Films trial `trial` of seed `seed` (the trial `evaluate` numbers so) of each walk (label,
+/// gait) on `robot` under `protocol`, at `fps` or the nearest rate above it that falls on control
+/// periods, in lanes `lane_spacing` apart (1.5 × the robot's height, at least 0.6 m, when absent).
+/// The library's way in for callers that hold a resolved protocol (the run report).
+pub fn film(
+    robot: Arc<Robot>,
+    protocol: ExperimentConfig,
+    walks: &[(String, Gait)],
+    seed: u64,
+    trial: u64,
+    fps: f64,
+    lane_spacing: Option<f64>,
+) -> Result<Replay> {
+    let scene = Scene::of(&robot.model, robot.torso);
+    let extent = robot.standing_height();
+    let spacing = lane_spacing.unwrap_or((1.5 * extent).max(0.6));
+    let settle_s = protocol.settle_s;
+    let period = robot.spec.control_period;
+    // The frames fall on control periods: the rate filmed is at least the one asked for.
+    let fps = 1.0 / (sim::film::frame_every(period, fps) as f64 * period);
+    let name = robot.name().to_string();
+    let ev = Evaluator::new(robot, protocol, 1);
+    let mut lanes = Vec::new();
+    let mut trials = Vec::new();
+    for (i, (label, gait)) in walks.iter().enumerate() {
+        let (result, traj, film) = ev.film(&scene, gait, seed, 0, trial, fps);
+        lanes.push(lane(
+            label,
+            i as f64 * spacing,
+            settle_s,
+            &result,
+            &traj,
+            &film,
+        ));
+        trials.push((result, traj));
+    }
+    let doc = document(&scene, &name, fps, extent, lanes);
+    doc.check()?;
+    Ok(Replay {
+        doc,
+        trials,
+        warnings: Vec::new(),
+    })
+}
+
+fn lane(
+    label: &str,
+    offset: f64,
+    settle_s: f64,
+    result: &RunResult,
+    traj: &Trajectory,
+    film: &Film,
+) -> Lane {
+    // The torso when walking started: the last pose logged while settling (the episode takes its
+    // x0, y0 there), else the first frame's.
+    let settle_ticks = traj.t.iter().take_while(|t| **t <= settle_s + 1e-9).count();
+    let start = match settle_ticks.checked_sub(1).and_then(|k| traj.torso.get(k)) {
+        Some(p) => [p[0], p[1]],
+        None => [f64::from(film.poses[0]), f64::from(film.poses[1])],
+    };
+    Lane {
+        label: label.to_string(),
+        offset: [0.0, offset],
+        times: Packed(film.times.clone()),
+        poses: Packed(film.poses.clone()),
+        walk_start: settle_s,
+        start,
+        outcome: Outcome {
+            x: result.x,
+            y: result.y,
+            time: result.time,
+            fell: result.fell,
+            unstable: result.unstable,
+            fitness: result.fitness,
+        },
+    }
+}
+
+fn document(scene: &Scene, robot: &str, fps: f64, extent: f64, lanes: Vec<Lane>) -> ReplayDoc {
+    let geoms = scene
+        .geoms
+        .iter()
+        .map(|g| {
+            let (kind, size, mesh) = match g.shape {
+                Shape::Sphere(r) => ("sphere", [r, 0.0, 0.0], None),
+                Shape::Capsule(r, h) => ("capsule", [r, h, 0.0], None),
+                Shape::Cylinder(r, h) => ("cylinder", [r, h, 0.0], None),
+                Shape::Ellipsoid(s) => ("ellipsoid", s, None),
+                Shape::Box(s) => ("box", s, None),
+                Shape::Mesh(m) => ("mesh", [0.0; 3], Some(m)),
+            };
+            ReplayGeom {
+                body: g.body,
+                kind: kind.into(),
+                size,
+                pos: g.pos,
+                quat: g.quat,
+                rgba: g.rgba,
+                mesh,
+            }
+        })
+        .collect();
+    ReplayDoc {
+        format: FORMAT.into(),
+        version: VERSION,
+        robot: robot.to_string(),
+        fps,
+        extent,
+        torso: 0,
+        bodies: scene.bodies.iter().map(|(_, n)| n.clone()).collect(),
+        geoms,
+        meshes: scene
+            .meshes
+            .iter()
+            .map(|m| ReplayMesh {
+                vertices: Packed(m.vertices.clone()),
+                faces: Packed(m.faces.clone()),
+            })
+            .collect(),
+        lanes,
+    }
+}
+
+/// Writes the replay's page to `path` atomically; an error names the file.
+pub fn write_replay(path: &Path, replay: &Replay) -> Result<()> {
+    if path.is_dir() {
+        bail!(
+            "cannot write the replay to {}: it is a directory",
+            path.display()
+        );
+    }
+    crate::write_atomic(path, &replay.doc.html())
+}
