@@ -5,6 +5,7 @@
 //!   or point series) rendered to both formats.
 //! * [`table`] — Markdown tables.
 //! * [`replay`] — walks played in 3D in one self-contained HTML file (three.js embedded).
+//! * [`video`] — frames into an animated GIF (or an MP4 through ffmpeg).
 //!
 //! ```
 //! let md = report::markdown_table(&["walk", "x (m)"], &[vec!["learned:t1".into(), "11.04".into()]]);
@@ -14,6 +15,7 @@
 pub mod plot;
 pub mod replay;
 pub mod table;
+pub mod video;
 
 pub use plot::{Chart, PlotError, Series, SeriesStyle};
 pub use table::markdown_table;

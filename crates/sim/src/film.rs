@@ -187,6 +187,9 @@ pub struct Film {
     pub times: Vec<f32>,
     /// Seven numbers a body a frame ([`Scene::poses`]), frames one after another.
     pub poses: Vec<f32>,
+    /// The simulation's joint positions at each frame (`nq` numbers a frame), to render the frame
+    /// again ([`crate::video`]).
+    pub qpos: Vec<f64>,
 }
 
 impl Film {
@@ -223,6 +226,7 @@ impl<'a, M: ModelType> Filmed<'a, M> {
         let t = self.tick as f64 * self.plant.period();
         self.film.times.push(t as f32);
         self.scene.poses(self.plant.data(), &mut self.film.poses);
+        self.film.qpos.extend_from_slice(self.plant.data().qpos());
     }
 
     /// The film, with a last frame of the plant's state now unless the last tick was filmed.

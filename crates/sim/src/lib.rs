@@ -10,6 +10,7 @@
 //! * [`plant`] — the in-process MuJoCo plant (servo model, latency, backlash, pushes).
 //! * [`randomization`] — a run's domain-randomization draw.
 //! * [`film`] — a trial filmed for a replay: the visible geometry and the bodies' poses.
+//! * [`video`] — a filmed trial drawn again by MuJoCo's offscreen renderer, frame by frame.
 //! * [`batch`] — parallel batch evaluation over all cores, bit-identical for any thread count.
 //! * [`stand`] — holding the initial posture (the `stand` command).
 //! * [`validate`] — the valid range of every protocol field.
@@ -36,6 +37,7 @@ pub mod robot;
 pub mod servo;
 pub mod stand;
 pub mod validate;
+pub mod video;
 
 pub use batch::Evaluator;
 pub use experiment::{DrDraw, Evaluation, ExperimentConfig, RunResult, Trajectory};

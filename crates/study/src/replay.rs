@@ -11,8 +11,10 @@ use crate::walks::{load_robot, prepare_walk};
 use anyhow::{Result, bail, ensure};
 use gait::Gait;
 use report::replay::{FORMAT, Lane, Outcome, Packed, ReplayDoc, ReplayGeom, ReplayMesh, VERSION};
+use report::video::{Format as VideoFormat, Video};
 use serde::{Deserialize, Serialize};
 use sim::film::Shape;
+use sim::video::{Camera, Painter};
 use sim::{Evaluator, ExperimentConfig, Film, Robot, RunResult, Scene, Trajectory};
 use std::path::Path;
 use std::sync::Arc;
@@ -80,6 +82,10 @@ impl Default for ReplayConfig {
 pub struct Replay {
     /// The document the page embeds.
     pub doc: ReplayDoc,
+    /// The robot.
+    pub robot: Arc<Robot>,
+    /// Each walk's film (with the joint positions a video is drawn from), in lane order.
+    pub films: Vec<Film>,
     /// Each walk's trial outcome and trajectory, in lane order.
     pub trials: Vec<(RunResult, Trajectory)>,
     /// Warnings for the user (a walk outside the robot's search space).
@@ -185,25 +191,21 @@ pub fn film(
     // The frames fall on control periods: the rate filmed is at least the one asked for.
     let fps = 1.0 / (sim::film::frame_every(period, fps) as f64 * period);
     let name = robot.name().to_string();
-    let ev = Evaluator::new(robot, protocol, 1);
-    let mut lanes = Vec::new();
-    let mut trials = Vec::new();
+    let ev = Evaluator::new(robot.clone(), protocol, 1);
+    let (mut lanes, mut trials, mut films) = (Vec::new(), Vec::new(), Vec::new());
     for (i, (label, gait)) in walks.iter().enumerate() {
         let (result, traj, film) = ev.film(&scene, gait, seed, 0, trial, fps);
-        lanes.push(lane(
-            label,
-            i as f64 * spacing,
-            settle_s,
-            &result,
-            &traj,
-            &film,
-        ));
+        let offset = i as f64 * spacing;
+        lanes.push(lane(label, offset, settle_s, &result, &traj, &film));
         trials.push((result, traj));
+        films.push(film);
     }
     let doc = document(&scene, &name, fps, extent, lanes);
     doc.check()?;
     Ok(Replay {
         doc,
+        robot,
+        films,
         trials,
         warnings: Vec::new(),
     })
@@ -296,4 +298,40 @@ pub fn write_replay(path: &Path, replay: &Replay) -> Result<()> {
         );
     }
     crate::write_atomic(path, &replay.doc.html())
+}
+
+/// Writes the replay as a video at `path` through MuJoCo's offscreen renderer: each walk seen by
+/// `camera`, several walks side by side (a walk that ended holds its last frame), at the film's
+/// frame rate. `progress(done, total)` is called after each frame. Returns the frame count.
+pub fn write_video(
+    path: &Path,
+    format: VideoFormat,
+    replay: &Replay,
+    camera: &Camera,
+    mut progress: impl FnMut(usize, usize),
+) -> Result<usize> {
+    if path.is_dir() {
+        bail!(
+            "cannot write the video to {}: it is a directory",
+            path.display()
+        );
+    }
+    let films: Vec<&Film> = replay.films.iter().collect();
+    let mut painter = Painter::new(&replay.robot, camera, &films)?;
+    let (w, h, n) = (camera.width, camera.height, films.len());
+    let mut video = Video::create(path, format, w * n, h, replay.doc.fps)?;
+    let total = films.iter().map(|f| f.frames()).max().unwrap_or(0);
+    let mut tiles = vec![0u8; w * n * h * 3];
+    for f in 0..total {
+        for (i, film) in films.iter().enumerate() {
+            let rgb = painter.draw(film, f.min(film.frames() - 1))?;
+            for row in 0..h {
+                let dst = (row * w * n + i * w) * 3;
+                tiles[dst..dst + w * 3].copy_from_slice(&rgb[row * w * 3..(row + 1) * w * 3]);
+            }
+        }
+        video.push(&tiles)?;
+        progress(f + 1, total);
+    }
+    Ok(video.finish()?)
 }

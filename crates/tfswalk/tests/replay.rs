@@ -359,3 +359,75 @@ fn a_real_browser_draws_the_robot() {
         distinct.len()
     );
 }
+
+#[test]
+fn a_gif_has_one_frame_per_film_frame_and_the_asked_size() {
+    let dir = tmp("gif");
+    let gif = dir.join("walk.gif");
+    let out = ok(&[
+        "replay",
+        "learned:robonova",
+        "--gait",
+        "paper:robonova-am-pso",
+        "--seconds",
+        "0.5",
+        "--width",
+        "64",
+        "--height",
+        "48",
+        "--out",
+        gif.to_str().unwrap(),
+        "--json",
+    ]);
+    let summary: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(summary["format"], "gif");
+    // 2 s at 33.3 fps: frames at 0, 0.03, ..., 1.98 and the last one at 2.0 s.
+    assert_eq!(summary["video_frames"], 68);
+    let mut d = gif::DecodeOptions::new()
+        .read_info(std::fs::File::open(&gif).unwrap())
+        .unwrap();
+    // Two walks side by side.
+    assert_eq!((d.width(), d.height()), (128, 48));
+    let mut frames = 0;
+    let mut total_cs = 0u32;
+    while let Some(f) = d.read_next_frame().unwrap() {
+        frames += 1;
+        total_cs += u32::from(f.delay);
+    }
+    assert_eq!(frames, 68);
+    // The frames' delays add up to the film's duration (68 frames of 3/100 s).
+    assert_eq!(total_cs, 204);
+    // Bad sizes and an MP4 without ffmpeg are refused with the reason.
+    let r = tfswalk(&[
+        "replay",
+        "learned:robonova",
+        "--width",
+        "15",
+        "--out",
+        gif.to_str().unwrap(),
+    ]);
+    assert!(!r.status.success());
+    assert!(String::from_utf8_lossy(&r.stderr).contains("even numbers in [16, 4096]"));
+    let mp4 = dir.join("walk.mp4");
+    let r = tfswalk(&[
+        "replay",
+        "learned:robonova",
+        "--seconds",
+        "0.5",
+        "--width",
+        "64",
+        "--height",
+        "48",
+        "--out",
+        mp4.to_str().unwrap(),
+    ]);
+    if report::video::ffmpeg().is_some() {
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        let bytes = std::fs::read(&mp4).unwrap();
+        assert!(bytes.len() > 1000 && &bytes[4..8] == b"ftyp", "an MP4 file");
+    } else {
+        assert!(!r.status.success());
+        assert!(String::from_utf8_lossy(&r.stderr).contains("needs ffmpeg"));
+        assert!(!mp4.exists());
+    }
+}

@@ -3,9 +3,11 @@
 
 use anyhow::{Result, bail};
 use clap::Args;
+use report::video::Format as VideoFormat;
+use sim::video::Camera;
 use std::path::PathBuf;
 use study::ReplayConfig;
-use study::replay::write_replay;
+use study::replay::{write_replay, write_video};
 
 /// `tfswalk replay` flags.
 #[derive(Args)]
@@ -48,15 +50,68 @@ pub struct ReplayArgs {
     /// Distance between the lanes of several walks (m; default 1.5 × the robot's height).
     #[arg(long, value_name = "M")]
     pub lane_spacing: Option<f64>,
-    /// The page to write: one HTML file that plays in any browser, offline.
-    #[arg(long, default_value = "walk.html")]
-    pub out: PathBuf,
+    /// What to write: html (one page that plays in any browser, offline, with orbit controls),
+    /// gif or mp4 (a video through MuJoCo's offscreen renderer; mp4 needs ffmpeg). Default: from
+    /// --out's extension, else html.
+    #[arg(long, value_enum)]
+    pub format: Option<ReplayFormat>,
+    /// The file to write (default walk.html, walk.gif or walk.mp4).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Video frame width (pixels, even; several walks are tiled side by side).
+    #[arg(long, default_value_t = 640)]
+    pub width: usize,
+    /// Video frame height (pixels, even).
+    #[arg(long, default_value_t = 480)]
+    pub height: usize,
     /// Print one JSON object (the file, its size, each walk's outcome) on stdout.
     #[arg(long)]
     pub json: bool,
 }
 
+/// What `tfswalk replay` writes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum ReplayFormat {
+    /// A self-contained HTML page (three.js).
+    Html,
+    /// An animated GIF.
+    Gif,
+    /// An H.264 MP4 (through ffmpeg).
+    Mp4,
+}
+
+impl ReplayFormat {
+    fn extension(self) -> &'static str {
+        match self {
+            ReplayFormat::Html => "html",
+            ReplayFormat::Gif => "gif",
+            ReplayFormat::Mp4 => "mp4",
+        }
+    }
+}
+
 impl ReplayArgs {
+    /// The format and the file: --format, else --out's extension, else html; --out, else
+    /// walk.<format>.
+    pub fn output(&self) -> (ReplayFormat, PathBuf) {
+        let ext = self
+            .out
+            .as_ref()
+            .and_then(|p| p.extension())
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        let format = self.format.unwrap_or(match ext.as_deref() {
+            Some("gif") => ReplayFormat::Gif,
+            Some("mp4") => ReplayFormat::Mp4,
+            _ => ReplayFormat::Html,
+        });
+        let out = self
+            .out
+            .clone()
+            .unwrap_or_else(|| PathBuf::from(format!("walk.{}", format.extension())));
+        (format, out)
+    }
+
     /// The replay these flags describe.
     pub fn config(&self) -> ReplayConfig {
         ReplayConfig {
@@ -79,12 +134,54 @@ impl ReplayArgs {
 /// Runs `tfswalk replay`.
 pub fn run(a: ReplayArgs) -> Result<()> {
     let config = a.config();
+    let (format, out) = a.output();
+    let camera = Camera {
+        width: a.width,
+        height: a.height,
+        ..Camera::default()
+    };
+    if format != ReplayFormat::Html {
+        camera.check()?;
+    }
     let r = study::replay(&config)?;
     for w in &r.warnings {
         eprintln!("warning: {w}");
     }
-    write_replay(&a.out, &r)?;
-    let bytes = std::fs::metadata(&a.out).map(|m| m.len()).unwrap_or(0);
+    let video_frames = match format {
+        ReplayFormat::Html => {
+            write_replay(&out, &r)?;
+            None
+        }
+        ReplayFormat::Gif | ReplayFormat::Mp4 => {
+            let f = if format == ReplayFormat::Gif {
+                VideoFormat::Gif
+            } else {
+                VideoFormat::Mp4
+            };
+            let bar = (!a.json).then(|| {
+                let b = indicatif::ProgressBar::new(0).with_style(
+                    indicatif::ProgressStyle::with_template(
+                        "{msg} [{bar:30}] {pos}/{len} frames, {eta} left",
+                    )
+                    .expect("a template")
+                    .progress_chars("=> "),
+                );
+                b.set_message(format!("rendering {}", out.display()));
+                b
+            });
+            let n = write_video(&out, f, &r, &camera, |done, total| {
+                if let Some(b) = &bar {
+                    b.set_length(total as u64);
+                    b.set_position(done as u64);
+                }
+            })?;
+            if let Some(b) = bar {
+                b.finish_and_clear();
+            }
+            Some(n)
+        }
+    };
+    let bytes = std::fs::metadata(&out).map(|m| m.len()).unwrap_or(0);
     let doc = &r.doc;
     if a.json {
         let lanes: Vec<_> = doc
@@ -101,14 +198,17 @@ pub fn run(a: ReplayArgs) -> Result<()> {
         println!(
             "{}",
             serde_json::json!({
-                "file": a.out, "bytes": bytes, "robot": doc.robot, "seed": config.seed,
+                "file": out, "format": format.extension(), "bytes": bytes,
+                "video_frames": video_frames,
+                "width": video_frames.map(|_| a.width * doc.lanes.len()),
+                "height": video_frames.map(|_| a.height), "robot": doc.robot, "seed": config.seed,
                 "trial": config.trial, "fps": doc.fps, "bodies": doc.bodies.len(), "lanes": lanes,
             })
         );
     } else {
         println!(
-            "wrote {} ({:.2} MB): {} on {}, seed {} trial {}, {} bodies at {} fps",
-            a.out.display(),
+            "wrote {} ({:.2} MB): {} on {}, seed {} trial {}, {} bodies at {:.1} fps",
+            out.display(),
             bytes as f64 / 1e6,
             config.gaits.join(" vs "),
             doc.robot,
@@ -141,7 +241,7 @@ pub fn run(a: ReplayArgs) -> Result<()> {
         bail!(
             "{} did not hold the initial posture while settling (P2, nothing walked); {} shows it",
             unsettled.join(", "),
-            a.out.display()
+            out.display()
         );
     }
     Ok(())
