@@ -5,6 +5,7 @@
 use crate::{RcssError, Server, Session, TrialSetup};
 use gait::Gait;
 use sim::experiment::{ExperimentConfig, RunResult, Trajectory};
+use sim::film::{Film, Filmed, Scene};
 use sim::noise::stream;
 use sim::robot::Robot;
 use std::time::Duration;
@@ -42,6 +43,52 @@ pub fn league_trials(
     at: &ServerAt,
     timeout: Duration,
 ) -> Result<Vec<(RunResult, Trajectory)>, RcssError> {
+    in_session(robot, at, timeout, |session| {
+        let mut results = Vec::with_capacity(n);
+        for i in 0..n {
+            let mut rng = stream(seed, 0, i as u64);
+            let mut log = Trajectory::default();
+            let r = session
+                .run_trial(gait, cfg, &mut rng, Some(&mut log))
+                .map_err(|e| (i, e))?;
+            results.push((r, log));
+        }
+        Ok(results)
+    })
+}
+
+/// Trial `trial` of seed `seed` (as [`league_trials`] numbers them) of `gait`, filmed every
+/// `every` server cycles from the perceptions: the torso's pose and the joint angles, the rest of
+/// the body by forward kinematics ([`sim::Robot::set_pose`]).
+#[allow(clippy::too_many_arguments)]
+pub fn league_film(
+    robot: &Robot,
+    gait: &Gait,
+    seed: u64,
+    trial: u64,
+    cfg: &ExperimentConfig,
+    at: &ServerAt,
+    timeout: Duration,
+    (scene, every): (&Scene, usize),
+) -> Result<(RunResult, Trajectory, Film), RcssError> {
+    in_session(robot, at, timeout, |session| {
+        let mut rng = stream(seed, 0, trial);
+        let mut log = Trajectory::default();
+        let mut filmed = Filmed::new(session, scene, every);
+        let r = sim::episode::run_episode(&mut filmed, robot, gait, cfg, &mut rng, Some(&mut log))
+            .map_err(|e| (trial as usize, e))?;
+        Ok((r, log, filmed.finish()))
+    })
+}
+
+/// Opens a session in the server `at` names (or one of our own, stopped after) and runs `f` in
+/// it; an error of trial i in a server of our own that died says why it died.
+fn in_session<T>(
+    robot: &Robot,
+    at: &ServerAt,
+    timeout: Duration,
+    f: impl FnOnce(&mut Session) -> Result<T, (usize, RcssError)>,
+) -> Result<T, RcssError> {
     crate::trial::league_model(robot)?;
     let mut own = None;
     let (agent, monitor) = match at {
@@ -58,30 +105,24 @@ pub fn league_trials(
         ..TrialSetup::default()
     };
     let mut session = Session::open(robot, &agent, &monitor, setup)?;
-    let mut results = Vec::with_capacity(n);
-    for i in 0..n {
-        let mut rng = stream(seed, 0, i as u64);
-        let mut log = Trajectory::default();
-        let r = match session.run_trial(gait, cfg, &mut rng, Some(&mut log)) {
-            Ok(r) => r,
-            Err(e) => {
-                // Our own server that died says why on its stderr.
-                if let Some(s) = own.as_mut()
-                    && !s.is_alive()
-                {
-                    return Err(RcssError::Server(format!(
-                        "trial {i}: {e}; the server shut down: {}",
-                        s.crash_report()
-                    )));
-                }
-                return Err(RcssError::Server(format!("trial {i}: {e}")));
+    let out = match f(&mut session) {
+        Ok(v) => v,
+        Err((i, e)) => {
+            // Our own server that died says why on its stderr.
+            if let Some(s) = own.as_mut()
+                && !s.is_alive()
+            {
+                return Err(RcssError::Server(format!(
+                    "trial {i}: {e}; the server shut down: {}",
+                    s.crash_report()
+                )));
             }
-        };
-        results.push((r, log));
-    }
+            return Err(RcssError::Server(format!("trial {i}: {e}")));
+        }
+    };
     session.close();
     if let Some(mut s) = own {
         s.stop();
     }
-    Ok(results)
+    Ok(out)
 }

@@ -10,6 +10,7 @@ use gait::Gait;
 use rand_chacha::ChaCha8Rng;
 use sim::episode::{Plant, Sensed};
 use sim::experiment::{ExperimentConfig, RunResult, Trajectory};
+use sim::film::{Film, Filmable, Scene};
 use sim::mujoco_rs::prelude::{MjData, MjModel};
 use sim::robot::{LEAGUE_PREFIX, Robot};
 use std::time::Duration;
@@ -269,6 +270,26 @@ impl Plant for Session<'_> {
 
     fn gait_angles(&self) -> [f64; gait::NUM_GAIT_JOINTS] {
         self.joint_angles()
+    }
+}
+
+/// The league session filmed from its perceptions: the torso's perceived pose and the joints'
+/// perceived angles, the rest by forward kinematics on the session's scratch state.
+impl Filmable for Session<'_> {
+    fn shoot(&mut self, scene: &Scene, film: &mut Film) {
+        let robot = self.robot;
+        let last = &self.last;
+        let (pos, quat) = match (last.torso_pos, last.torso_quat) {
+            (Some(p), Some(q)) => (p, q),
+            // No pose perceived (never so after `place`): the spawn pose.
+            _ => ([0.0, 0.0, robot.spec.spawn_height], [1.0, 0.0, 0.0, 0.0]),
+        };
+        robot.set_pose(&mut self.scratch, pos, quat, |joint| {
+            let sensor = robot.joint_sensor(joint)?;
+            last.joints.get(sensor).map(|(deg, _)| deg.to_radians())
+        });
+        scene.poses(&self.scratch, &mut film.poses);
+        film.qpos.extend_from_slice(self.scratch.qpos());
     }
 }
 

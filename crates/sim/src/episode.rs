@@ -59,6 +59,39 @@ pub trait Plant {
     fn gait_angles(&self) -> [f64; NUM_GAIT_JOINTS];
 }
 
+/// A plant borrowed is a plant (so a wrapper such as [`crate::film::Filmed`] can hold a borrowed
+/// one).
+impl<P: Plant + ?Sized> Plant for &mut P {
+    type Error = P::Error;
+    fn period(&self) -> f64 {
+        (**self).period()
+    }
+    fn posture_shift(&mut self, posture: &JointTargets) -> [f64; 2] {
+        (**self).posture_shift(posture)
+    }
+    fn place(&mut self, dx: f64, dy: f64, yaw_deg: f64) -> Result<[f64; 3], Self::Error> {
+        (**self).place(dx, dy, yaw_deg)
+    }
+    fn torso(&self) -> Result<([f64; 3], [f64; 4]), Self::Error> {
+        (**self).torso()
+    }
+    fn offsets(&self) -> Option<&[f64]> {
+        (**self).offsets()
+    }
+    fn actuate(
+        &mut self,
+        targets: &[f64],
+        walking: bool,
+        rng: &mut ChaCha8Rng,
+        ctrl_log: Option<&mut Vec<Vec<f64>>>,
+    ) -> Result<Sensed, Self::Error> {
+        (**self).actuate(targets, walking, rng, ctrl_log)
+    }
+    fn gait_angles(&self) -> [f64; NUM_GAIT_JOINTS] {
+        (**self).gait_angles()
+    }
+}
+
 /// How far (m) the torso's settling displacement `moved` (world frame) is from the shift the
 /// posture causes (`shift`, robot frame, rotated by the heading `yaw`, rad).
 pub fn settle_drift(moved: [f64; 2], shift: [f64; 2], yaw: f64) -> f64 {

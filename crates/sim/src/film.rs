@@ -13,7 +13,6 @@ use gait::{JointTargets, NUM_GAIT_JOINTS};
 use mujoco_rs::prelude::*;
 use mujoco_rs::wrappers::mj_model::traits::ModelType;
 use rand_chacha::ChaCha8Rng;
-use std::convert::Infallible;
 
 /// MuJoCo's geom groups drawn by default (its viewer's `geomgroup` 0, 1 and 2 are on).
 pub const VISIBLE_GROUPS: std::ops::RangeInclusive<i32> = 0..=2;
@@ -199,20 +198,39 @@ impl Film {
     }
 }
 
-/// The in-process plant, filmed: every `every` control periods the scene's body poses are added to
-/// `film`.
-pub struct Filmed<'a, M: ModelType> {
+/// A plant whose whole pose can be filmed: the in-process simulation reads it from its state, the
+/// league session rebuilds it from its perception ([`crate::Robot::set_pose`]).
+pub trait Filmable: Plant {
+    /// Adds the pose now to `film`: the scene's body poses and the joint positions.
+    fn shoot(&mut self, scene: &Scene, film: &mut Film);
+}
+
+impl<P: Filmable + ?Sized> Filmable for &mut P {
+    fn shoot(&mut self, scene: &Scene, film: &mut Film) {
+        (**self).shoot(scene, film)
+    }
+}
+
+impl<M: ModelType> Filmable for MujocoPlant<'_, M> {
+    fn shoot(&mut self, scene: &Scene, film: &mut Film) {
+        scene.poses(self.data(), &mut film.poses);
+        film.qpos.extend_from_slice(self.data().qpos());
+    }
+}
+
+/// A plant, filmed: every `every` control periods its pose is added to the film.
+pub struct Filmed<'a, P: Filmable> {
     /// The plant being filmed.
-    pub plant: MujocoPlant<'a, M>,
+    pub plant: P,
     scene: &'a Scene,
     every: usize,
     tick: usize,
     film: Film,
 }
 
-impl<'a, M: ModelType> Filmed<'a, M> {
+impl<'a, P: Filmable> Filmed<'a, P> {
     /// Films `plant` every `every` (≥ 1) control periods.
-    pub fn new(plant: MujocoPlant<'a, M>, scene: &'a Scene, every: usize) -> Filmed<'a, M> {
+    pub fn new(plant: P, scene: &'a Scene, every: usize) -> Filmed<'a, P> {
         Filmed {
             plant,
             scene,
@@ -225,8 +243,7 @@ impl<'a, M: ModelType> Filmed<'a, M> {
     fn shoot(&mut self) {
         let t = self.tick as f64 * self.plant.period();
         self.film.times.push(t as f32);
-        self.scene.poses(self.plant.data(), &mut self.film.poses);
-        self.film.qpos.extend_from_slice(self.plant.data().qpos());
+        self.plant.shoot(self.scene, &mut self.film);
     }
 
     /// The film, with a last frame of the plant's state now unless the last tick was filmed.
@@ -238,8 +255,8 @@ impl<'a, M: ModelType> Filmed<'a, M> {
     }
 }
 
-impl<M: ModelType> Plant for Filmed<'_, M> {
-    type Error = Infallible;
+impl<P: Filmable> Plant for Filmed<'_, P> {
+    type Error = P::Error;
 
     fn period(&self) -> f64 {
         self.plant.period()
@@ -249,7 +266,7 @@ impl<M: ModelType> Plant for Filmed<'_, M> {
         self.plant.posture_shift(posture)
     }
 
-    fn place(&mut self, dx: f64, dy: f64, yaw_deg: f64) -> Result<[f64; 3], Infallible> {
+    fn place(&mut self, dx: f64, dy: f64, yaw_deg: f64) -> Result<[f64; 3], P::Error> {
         let start = self.plant.place(dx, dy, yaw_deg)?;
         self.tick = 0;
         self.film = Film::default();
@@ -257,7 +274,7 @@ impl<M: ModelType> Plant for Filmed<'_, M> {
         Ok(start)
     }
 
-    fn torso(&self) -> Result<([f64; 3], [f64; 4]), Infallible> {
+    fn torso(&self) -> Result<([f64; 3], [f64; 4]), P::Error> {
         self.plant.torso()
     }
 
@@ -271,7 +288,7 @@ impl<M: ModelType> Plant for Filmed<'_, M> {
         walking: bool,
         rng: &mut ChaCha8Rng,
         ctrl_log: Option<&mut Vec<Vec<f64>>>,
-    ) -> Result<Sensed, Infallible> {
+    ) -> Result<Sensed, P::Error> {
         let sensed = self.plant.actuate(targets, walking, rng, ctrl_log)?;
         self.tick += 1;
         if self.tick.is_multiple_of(self.every) {

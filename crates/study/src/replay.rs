@@ -184,29 +184,56 @@ pub fn film(
     lane_spacing: Option<f64>,
 ) -> Result<Replay> {
     let scene = Scene::of(&robot.model, robot.torso);
-    let extent = robot.standing_height();
-    let spacing = lane_spacing.unwrap_or((1.5 * extent).max(0.6));
-    let settle_s = protocol.settle_s;
     let period = robot.spec.control_period;
     // The frames fall on control periods: the rate filmed is at least the one asked for.
-    let fps = 1.0 / (sim::film::frame_every(period, fps) as f64 * period);
-    let name = robot.name().to_string();
+    let every = sim::film::frame_every(period, fps);
+    let settle_s = protocol.settle_s;
     let ev = Evaluator::new(robot.clone(), protocol, 1);
-    let (mut lanes, mut trials, mut films) = (Vec::new(), Vec::new(), Vec::new());
-    for (i, (label, gait)) in walks.iter().enumerate() {
-        let (result, traj, film) = ev.film(&scene, gait, seed, 0, trial, fps);
+    let trials = walks
+        .iter()
+        .map(|(label, gait)| {
+            let (result, traj, film) = ev.film(&scene, gait, seed, 0, trial, fps);
+            (label.clone(), result, traj, film)
+        })
+        .collect();
+    assemble(
+        robot,
+        &scene,
+        settle_s,
+        period * every as f64,
+        trials,
+        lane_spacing,
+    )
+}
+
+/// A replay of trials filmed elsewhere (the league server's, `rcss::evaluate::league_film`):
+/// each (label, outcome, trajectory, film) of `robot` showing `scene`, filmed every `frame_s`
+/// seconds, settling for `settle_s`, in lanes `lane_spacing` apart (1.5 × the robot's height, at
+/// least 0.6 m, when absent).
+pub fn assemble(
+    robot: Arc<Robot>,
+    scene: &Scene,
+    settle_s: f64,
+    frame_s: f64,
+    trials: Vec<(String, RunResult, Trajectory, Film)>,
+    lane_spacing: Option<f64>,
+) -> Result<Replay> {
+    let extent = robot.standing_height();
+    let spacing = lane_spacing.unwrap_or((1.5 * extent).max(0.6));
+    let (mut lanes, mut runs, mut films) = (Vec::new(), Vec::new(), Vec::new());
+    for (i, (label, result, traj, film)) in trials.into_iter().enumerate() {
         let offset = i as f64 * spacing;
-        lanes.push(lane(label, offset, settle_s, &result, &traj, &film));
-        trials.push((result, traj));
+        lanes.push(lane(&label, offset, settle_s, &result, &traj, &film));
+        runs.push((result, traj));
         films.push(film);
     }
-    let doc = document(&scene, &name, fps, extent, lanes);
+    let doc = document(scene, robot.name(), 1.0 / frame_s, extent, lanes);
     doc.check()?;
     Ok(Replay {
         doc,
         robot,
         films,
-        trials,
+        trials: runs,
         warnings: Vec::new(),
     })
 }

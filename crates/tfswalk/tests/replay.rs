@@ -431,3 +431,40 @@ fn a_gif_has_one_frame_per_film_frame_and_the_asked_size() {
         assert!(!mp4.exists());
     }
 }
+
+#[test]
+fn a_walk_in_the_league_server_is_recorded_from_its_perceptions() {
+    let dir = tmp("rcss");
+    let html = dir.join("t1.html");
+    let out = ok(&[
+        "rcss",
+        "play",
+        "--robot",
+        "t1",
+        "--gait",
+        "learned:t1",
+        "--seconds",
+        "1",
+        "--json",
+        "--replay",
+        html.to_str().unwrap(),
+    ]);
+    let result: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let d = doc(&html);
+    let lane = &d.lanes[0];
+    assert!((lane.outcome.x - result["x"].as_f64().unwrap()).abs() < 1e-9);
+    // Every 20 ms server cycle from the placing: 1.5 s settling + 1 s walking, and the start.
+    assert_eq!(lane.times.0.len(), 126);
+    assert!((d.fps - 50.0).abs() < 1e-9);
+    // The body rebuilt by forward kinematics stands on the pitch: its lowest body origin (an
+    // ankle or foot link) a few centimetres above the ground, the torso well above it.
+    let nb = d.bodies.len();
+    let lowest = (0..nb)
+        .map(|b| lane.pose(nb, 0, b)[2])
+        .fold(f32::INFINITY, f32::min);
+    assert!((0.0..0.15).contains(&lowest), "lowest body at z = {lowest}");
+    assert!(lane.pose(nb, 0, d.torso)[2] > 0.5);
+    // The torso walked as much as the server says.
+    let end = lane.pose(nb, 125, d.torso);
+    assert!((f64::from(end[0]) - lane.start[0] - lane.outcome.x).abs() < 1e-4);
+}

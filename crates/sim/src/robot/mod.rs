@@ -151,6 +151,49 @@ impl Robot {
         [at_posture[0] - at_rest[0], at_posture[1] - at_rest[1]]
     }
 
+    /// Puts the robot in `data` in a pose known from outside (the league server's perception):
+    /// each hinge or slide joint at `angle(joint name)` (rad; the model's reference position when
+    /// `None`), and the floating base placed so that the torso body is at `pos` with orientation
+    /// `quat` (w, x, y, z); runs the forward kinematics, so `data`'s body poses are the pose's.
+    pub fn set_pose<M: mujoco_rs::wrappers::mj_model::traits::ModelType>(
+        &self,
+        data: &mut MjData<M>,
+        pos: [f64; 3],
+        quat: [f64; 4],
+        angle: impl Fn(&str) -> Option<f64>,
+    ) {
+        let m = &self.model;
+        let (types, adr) = (m.jnt_type(), m.jnt_qposadr());
+        let qpos0 = m.qpos0().to_vec();
+        let qpos = data.qpos_mut();
+        qpos.copy_from_slice(&qpos0);
+        for j in 0..m.ffi().njnt as usize {
+            let movable = matches!(types[j], MjtJoint::mjJNT_HINGE | MjtJoint::mjJNT_SLIDE);
+            if let (true, Some(name)) = (movable, m.id_to_name(MjtObjBase::mjOBJ_JOINT, j))
+                && let Some(a) = angle(name)
+                && a.is_finite()
+            {
+                qpos[adr[j] as usize] = a;
+            }
+        }
+        let Some(r) = self.root_qpos else {
+            data.forward_kinematics();
+            return;
+        };
+        // The torso's pose relative to the floating base, then the base that puts it at `pos`.
+        qpos[r..r + 7].copy_from_slice(&[0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]);
+        data.forward_kinematics();
+        let (rel_p, rel_q) = (data.xpos()[self.torso], data.xquat()[self.torso]);
+        let base_q = quat_mul(quat, quat_conj(rel_q));
+        let shift = quat_rotate(base_q, rel_p);
+        let qpos = data.qpos_mut();
+        for k in 0..3 {
+            qpos[r + k] = pos[k] - shift[k];
+        }
+        qpos[r + 3..r + 7].copy_from_slice(&base_q);
+        data.forward_kinematics();
+    }
+
     /// The `jointpos` sensor of a joint, if the model has one.
     pub fn joint_sensor(&self, joint: &str) -> Option<&str> {
         self.joint_sensors.get(joint).map(String::as_str)
@@ -247,4 +290,25 @@ impl Robot {
             qpos[a.qpos] = a.rest;
         }
     }
+}
+
+/// The product a·b of two quaternions (w, x, y, z).
+fn quat_mul(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
+    [
+        a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
+        a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
+        a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
+        a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0],
+    ]
+}
+
+/// The conjugate of a unit quaternion: its inverse.
+fn quat_conj(q: [f64; 4]) -> [f64; 4] {
+    [q[0], -q[1], -q[2], -q[3]]
+}
+
+/// `v` rotated by the unit quaternion `q`.
+fn quat_rotate(q: [f64; 4], v: [f64; 3]) -> [f64; 3] {
+    let r = quat_mul(quat_mul(q, [0.0, v[0], v[1], v[2]]), quat_conj(q));
+    [r[1], r[2], r[3]]
 }

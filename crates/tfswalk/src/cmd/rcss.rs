@@ -6,11 +6,15 @@ use super::util::load_gait;
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
 use rcss::Server;
-use rcss::evaluate::{ServerAt, league_protocol, league_trials};
+use rcss::evaluate::{ServerAt, league_film, league_protocol, league_trials};
+use rcss::trial::CYCLE;
+use sim::Scene;
 use sim::experiment::{ExperimentConfig, RunResult, Trajectory};
 use std::path::PathBuf;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 use study::TrialStats;
+use study::replay::{assemble, write_replay};
 
 /// `tfswalk rcss` subcommands.
 #[derive(Subcommand)]
@@ -66,6 +70,11 @@ pub struct PlayArgs {
     /// Print one JSON object (the trial's result).
     #[arg(long)]
     json: bool,
+    /// Also record the walk as a 3D replay page (as `tfswalk replay` writes), rebuilt from the
+    /// server's perceptions every cycle: the torso's pose and the joint angles, the rest of the
+    /// body by forward kinematics.
+    #[arg(long, value_name = "FILE")]
+    replay: Option<PathBuf>,
     #[command(flatten)]
     server: ServerArgs,
 }
@@ -106,8 +115,11 @@ pub fn run(c: RcssCmd) -> Result<()> {
                 walk_s: a.seconds,
                 ..league_protocol()
             };
-            let (results, robot) = trials(&a.robot, &a.gait, 1, a.seed, &cfg, &a.server)?;
-            let r = results[0].0;
+            let r = match &a.replay {
+                None => trials(&a.robot, &a.gait, 1, a.seed, &cfg, &a.server)?.0[0].0,
+                Some(path) => play_filmed(&a, &cfg, path)?,
+            };
+            let robot = &a.robot;
             if a.json {
                 println!("{}", serde_json::to_string(&r)?);
             } else {
@@ -187,23 +199,34 @@ fn serve(a: ServeArgs) -> Result<()> {
     Ok(())
 }
 
-/// Runs `n` trials of a gait on a league robot, in the server `--server` names or one of our own
-/// ([`rcss::evaluate::league_trials`]).
-pub fn trials(
-    robot: &str,
-    gait: &str,
-    n: usize,
-    seed: u64,
-    cfg: &ExperimentConfig,
-    server: &ServerArgs,
-) -> Result<(Vec<(RunResult, Trajectory)>, String)> {
-    study::limits::trials("--trials", n)?;
+/// Plays `a`'s walk once in the server, filmed from its perceptions into the replay page `path`.
+fn play_filmed(a: &PlayArgs, cfg: &ExperimentConfig, path: &std::path::Path) -> Result<RunResult> {
+    let robot = Arc::new(load_robot(&a.robot)?);
+    let gait = load_gait(&a.gait)?.gait();
+    let (at, timeout) = server_at(&a.server)?;
+    let scene = Scene::of(&robot.model, robot.torso);
+    // Every server cycle (20 ms): 50 frames a second.
+    let (r, traj, film) = league_film(&robot, &gait, a.seed, 0, cfg, &at, timeout, (&scene, 1))?;
+    let label = format!("{} (rcssservermj)", a.gait);
+    let replay = assemble(
+        robot,
+        &scene,
+        cfg.settle_s,
+        CYCLE,
+        vec![(label, r, traj, film)],
+        None,
+    )?;
+    write_replay(path, &replay)?;
+    eprintln!("replay written to {}", path.display());
+    Ok(r)
+}
+
+/// Where `--server` (and `--monitor`) say the server is, and the wait limit of `--timeout`.
+fn server_at(server: &ServerArgs) -> Result<(ServerAt, Duration)> {
     anyhow::ensure!(
         server.timeout.is_finite() && server.timeout > 0.0,
         "--timeout must be positive"
     );
-    let robot = load_robot(robot)?;
-    let gait = load_gait(gait)?.gait();
     let at = match &server.server {
         None => ServerAt::Own,
         Some(addr) => {
@@ -223,7 +246,23 @@ pub fn trials(
             }
         }
     };
-    let timeout = Duration::from_secs_f64(server.timeout);
+    Ok((at, Duration::from_secs_f64(server.timeout)))
+}
+
+/// Runs `n` trials of a gait on a league robot, in the server `--server` names or one of our own
+/// ([`rcss::evaluate::league_trials`]).
+pub fn trials(
+    robot: &str,
+    gait: &str,
+    n: usize,
+    seed: u64,
+    cfg: &ExperimentConfig,
+    server: &ServerArgs,
+) -> Result<(Vec<(RunResult, Trajectory)>, String)> {
+    study::limits::trials("--trials", n)?;
+    let (at, timeout) = server_at(server)?;
+    let robot = load_robot(robot)?;
+    let gait = load_gait(gait)?.gait();
     let results = league_trials(&robot, &gait, n, seed, cfg, &at, timeout)?;
     Ok((results, robot.name().to_string()))
 }
