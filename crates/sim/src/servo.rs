@@ -16,6 +16,11 @@ pub enum ServoSpec {
         /// Deadband (rad); 0 = none.
         #[serde(default)]
         deadband: f64,
+        /// Gain (N·m/rad) of the position actuators the loader adds to a model that has no
+        /// actuators at all (a URDF): one on every hinge joint, critically damped. Default: 5 × the
+        /// robot's mass in kg. Unused when the model has its own actuators.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        kp: Option<f64>,
     },
     /// SimSpark's interface: every control period the agent turns the target into a joint velocity
     /// command v = gain·(q* − q), clamped to ±`max_speed`; the model's `velocity` actuators drive
@@ -69,7 +74,14 @@ impl ServoSpec {
             ServoSpec::Position {
                 max_speed,
                 deadband,
-            } => *max_speed > 0.0 && *deadband >= 0.0,
+                kp,
+            } => {
+                max_speed.is_finite()
+                    && *max_speed > 0.0
+                    && deadband.is_finite()
+                    && *deadband >= 0.0
+                    && kp.is_none_or(|k| k.is_finite() && k > 0.0)
+            }
             ServoSpec::VelocityLoop { gain, max_speed } => *gain > 0.0 && *max_speed > 0.0,
             ServoSpec::Pd { default, gains, .. } => std::iter::once(default)
                 .chain(gains.values())
@@ -111,6 +123,7 @@ impl ServoState {
             ServoSpec::Position {
                 max_speed,
                 deadband,
+                ..
             } => {
                 let step = max_speed * speed_scale * period;
                 for (i, &target) in targets.iter().enumerate() {
@@ -146,6 +159,7 @@ mod tests {
         let spec = ServoSpec::Position {
             max_speed: 5.0,
             deadband: 0.01,
+            kp: None,
         };
         let mut s = ServoState::default();
         s.reset([0.0, 0.0].into_iter());

@@ -92,3 +92,25 @@ pub fn prepare_walk(
     apply_transfer(&mut file, scale, period, ramp_steps)?;
     Ok(file.gait())
 }
+
+/// `target` as a path relative to the folder of the file `from` (how a robot description names
+/// its model file), or absolute when they share nothing but the root.
+pub fn relative_path(target: &Path, from: &Path) -> String {
+    let abs = |p: &Path| std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
+    let (t, f) = (abs(target), abs(from));
+    let base = f.parent().unwrap_or(Path::new("/"));
+    let (tc, bc): (Vec<_>, Vec<_>) = (t.components().collect(), base.components().collect());
+    let common = tc.iter().zip(&bc).take_while(|(a, b)| a == b).count();
+    // Sharing only the root: the absolute path reads better.
+    if common <= 1 {
+        return t.display().to_string();
+    }
+    let mut out = std::path::PathBuf::new();
+    for _ in common..bc.len() {
+        out.push("..");
+    }
+    for c in &tc[common..] {
+        out.push(c);
+    }
+    out.display().to_string()
+}

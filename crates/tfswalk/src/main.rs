@@ -24,6 +24,10 @@ enum Command {
     Optim(cmd::optim::OptimCmd),
     /// List the bundled robots (name, DOF, mass, standing height, source).
     Robots,
+    /// Bring your own robot: propose a description for an MJCF/URDF model (init) and verify one
+    /// (check).
+    #[command(subcommand)]
+    Robot(cmd::robot::RobotCmd),
     /// Simulate a robot holding a walk's initial posture; report whether and when it fell.
     Stand(cmd::robot::StandArgs),
     /// Evaluate a walk over N independent noisy 20 s trials (the paper's Table 11 protocol).
@@ -85,6 +89,7 @@ fn main() -> ExitCode {
         Command::Gait(c) => cmd::gait::run(c),
         Command::Optim(c) => cmd::optim::run(c),
         Command::Robots => cmd::robot::list(),
+        Command::Robot(c) => cmd::robot::run(c),
         Command::Stand(a) => cmd::robot::stand(a),
         Command::Evaluate(a) => cmd::evaluate::run(a),
         Command::Optimize(a) => cmd::optimize::run(a),

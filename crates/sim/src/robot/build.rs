@@ -57,10 +57,11 @@ impl Robot {
                 msg: "model file not found (field 'model')".into(),
             });
         }
-        let model = MjModel::from_xml(&model_path).map_err(|e| RobotError::Compile {
-            path: model_path.display().to_string(),
-            msg: e.to_string(),
-        })?;
+        let kp = match spec.servo {
+            ServoSpec::Position { kp, .. } => kp,
+            _ => None,
+        };
+        let (model, _) = compile_model(&model_path, kp)?;
         Robot::build(spec, model, &path.display().to_string())
     }
 
@@ -341,4 +342,116 @@ impl Robot {
             origin: origin.to_string(),
         })
     }
+}
+
+/// Compiles a robot's model file, MJCF or URDF (MuJoCo reads both). A model without a floating
+/// base gets a free joint on its root body, one without a ground plane gets a floor, and one
+/// without any actuator gets a position actuator on every hinge joint (gain `kp`, else 5 × the
+/// robot's mass in kg; critically damped): a URDF has none of the three, and a model exported for
+/// a fixed-base simulator often lacks them. Returns the model and what was added. A model that
+/// has all three compiles exactly as MuJoCo compiles it.
+pub fn compile_model(path: &Path, kp: Option<f64>) -> Result<(MjModel, Vec<String>), RobotError> {
+    let folder = path
+        .parent()
+        .map_or(".".into(), |p| p.display().to_string());
+    let err = |e: String| RobotError::Compile {
+        path: path.display().to_string(),
+        msg: if e.contains("Error opening file") {
+            format!(
+                "{e} (a missing mesh or include: paths resolve against the model's folder '{folder}' and its meshdir)"
+            )
+        } else {
+            e
+        },
+    };
+    let first = MjModel::from_xml(path);
+    if let Ok(model) = &first
+        && has_free_joint(model)
+        && has_plane(model)
+        && model.ffi().nu > 0
+    {
+        return Ok((first.expect("compiled"), Vec::new()));
+    }
+    let mut spec = MjSpec::from_xml(path).map_err(|e| err(e.to_string()))?;
+    let mut added = Vec::new();
+    let free = spec
+        .world_body()
+        .joint_iter(true)
+        .any(|j| j.type_() == MjtJoint::mjJNT_FREE);
+    let plane = spec
+        .world_body()
+        .geom_iter(false)
+        .any(|g| g.type_() == MjtGeomBase::mjGEOM_PLANE);
+    if !free {
+        let world = spec.world_body_mut();
+        let mut roots = world.body_iter_mut();
+        let root = roots
+            .next()
+            .ok_or_else(|| err("the model has no body".into()))?;
+        if roots.next().is_some() {
+            return Err(err(
+                "the model has several root bodies and no free joint: tfswalk needs one robot \
+                 whose root body floats (add <freejoint/> to it)"
+                    .into(),
+            ));
+        }
+        if root.joint_iter(false).next().is_some() {
+            return Err(err(
+                "the root body has joints but no free joint: tfswalk needs a floating base \
+                 (make its first joint <freejoint/>)"
+                    .into(),
+            ));
+        }
+        root.add_free_joint();
+        added.push("a free joint on the root body".to_string());
+    }
+    if !plane {
+        spec.world_body_mut()
+            .add_geom()
+            .with_type(MjtGeomBase::mjGEOM_PLANE)
+            .with_size([50.0, 50.0, 0.1]);
+        added.push("a floor".to_string());
+    }
+    let model = spec.compile().map_err(|e| err(e.to_string()))?;
+    if model.ffi().nu > 0 {
+        return Ok((model, added));
+    }
+    let gain = kp.unwrap_or_else(|| 5.0 * model.body_mass().iter().sum::<f64>());
+    let hinges: Vec<String> = spec
+        .world_body()
+        .joint_iter(true)
+        .filter(|j| j.type_() == MjtJoint::mjJNT_HINGE)
+        .map(|j| j.name().to_string())
+        .collect();
+    if hinges.iter().any(String::is_empty) {
+        return Err(err(
+            "the model has no actuators and unnamed hinge joints: name every joint".into(),
+        ));
+    }
+    for name in &hinges {
+        let a = spec.add_actuator().with_trntype(MjtTrn::mjTRN_JOINT);
+        a.set_target(name);
+        a.set_to_position(mujoco_rs::wrappers::mj_editing::PositionConfig {
+            kp: gain,
+            inheritrange: 1.0,
+            kv: None,
+            dampratio: Some(1.0),
+            timeconst: None,
+        })
+        .map_err(|e| err(e.to_string()))?;
+    }
+    added.push(format!(
+        "a position actuator on each of its {} hinge joints (kp {gain:.1} N·m/rad, critically damped)",
+        hinges.len()
+    ));
+    let model = spec.compile().map_err(|e| err(e.to_string()))?;
+    Ok((model, added))
+}
+
+fn has_free_joint(model: &MjModel) -> bool {
+    model.jnt_type().contains(&MjtJoint::mjJNT_FREE)
+}
+
+fn has_plane(model: &MjModel) -> bool {
+    model.geom_type().contains(&MjtGeomBase::mjGEOM_PLANE)
 }

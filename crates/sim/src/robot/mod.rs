@@ -5,10 +5,14 @@
 //! * [`spec`] — the description file as written (joints, servo, fall rule, search space).
 //! * [`build`](mod@build) — loading a description and validating it against the compiled model.
 //! * [`bundled`] — the robots that ship with tfswalk.
+//! * [`check`](mod@check) — verifying a description by kinematics and simulation.
+//! * [`init`] — proposing a description for a new model (`tfswalk robot init`).
 //! * [`league`] — the league's robots, loaded from the installed `rcsssmj` package.
 
 pub mod build;
 pub mod bundled;
+pub mod check;
+pub mod init;
 pub mod league;
 pub mod spec;
 
@@ -247,22 +251,9 @@ impl Robot {
         let mut data = MjData::new(&self.model);
         self.place(&mut data, 0.0, 0.0, 0.0);
         data.forward();
-        // Each geom's bounding box (centre and half-sizes in its own frame) projected on world z.
-        let aabb = self.model.geom_aabb();
-        let xpos = data.geom_xpos();
-        let xmat = data.geom_xmat();
-        let bodies = self.model.geom_bodyid();
-        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for g in 0..self.model.ffi().ngeom as usize {
-            if bodies[g] == 0 {
-                continue;
-            }
-            let row = &xmat[g][6..9];
-            let centre = xpos[g][2] + (0..3).map(|k| row[k] * aabb[g][k]).sum::<f64>();
-            let half: f64 = (0..3).map(|k| (row[k] * aabb[g][3 + k]).abs()).sum();
-            lo = lo.min(centre - half);
-            hi = hi.max(centre + half);
-        }
+        let spans = geom_spans(&self.model, &data, false);
+        let lo = spans.iter().map(|g| g.1).fold(f64::INFINITY, f64::min);
+        let hi = spans.iter().map(|g| g.2).fold(f64::NEG_INFINITY, f64::max);
         hi - lo
     }
 
@@ -311,4 +302,39 @@ fn quat_conj(q: [f64; 4]) -> [f64; 4] {
 fn quat_rotate(q: [f64; 4], v: [f64; 3]) -> [f64; 3] {
     let r = quat_mul(quat_mul(q, [0.0, v[0], v[1], v[2]]), quat_conj(q));
     [r[1], r[2], r[3]]
+}
+
+/// The vertical extent (world z, m) of each geom on the robot's bodies (not the world's) in
+/// `data`: (geom, bottom, top), from each geom's bounding box projected on world z. With
+/// `collision_only`, the geoms that collide (contype or conaffinity set), when there are any.
+pub fn geom_spans<M: mujoco_rs::wrappers::mj_model::traits::ModelType>(
+    model: &MjModel,
+    data: &MjData<M>,
+    collision_only: bool,
+) -> Vec<(usize, f64, f64)> {
+    let (aabb, gx, gm, gb) = (
+        model.geom_aabb(),
+        data.geom_xpos(),
+        data.geom_xmat(),
+        model.geom_bodyid(),
+    );
+    let (contype, conaff) = (model.geom_contype(), model.geom_conaffinity());
+    let all: Vec<(usize, f64, f64)> = (0..model.ffi().ngeom as usize)
+        .filter(|&g| gb[g] != 0)
+        .map(|g| {
+            let row = &gm[g][6..9];
+            let centre = gx[g][2] + (0..3).map(|k| row[k] * aabb[g][k]).sum::<f64>();
+            let half: f64 = (0..3).map(|k| (row[k] * aabb[g][3 + k]).abs()).sum();
+            (g, centre - half, centre + half)
+        })
+        .collect();
+    if !collision_only {
+        return all;
+    }
+    let colliding: Vec<_> = all
+        .iter()
+        .filter(|(g, ..)| contype[*g] != 0 || conaff[*g] != 0)
+        .copied()
+        .collect();
+    if colliding.is_empty() { all } else { colliding }
 }

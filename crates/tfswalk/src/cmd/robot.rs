@@ -101,3 +101,136 @@ pub fn stand(a: StandArgs) -> Result<()> {
     }
     Ok(())
 }
+
+/// `tfswalk robot` subcommands.
+#[derive(clap::Subcommand)]
+pub enum RobotCmd {
+    /// Propose a robot description for an MJCF or URDF humanoid: the gait joints and their signs
+    /// from the kinematic tree, the torso, spawn and fall heights, the servo model, a rest pose and
+    /// a search space; what it could not decide is marked `# CHECK:`. Runs `robot check` on it.
+    Init(InitArgs),
+    /// Verify a robot description by kinematics and simulation: joint signs, the ankle rule, the
+    /// spawn height, standing in the rest pose and a crouch, the fall rule, the control period.
+    Check(CheckArgs),
+}
+
+/// `tfswalk robot init` flags.
+#[derive(Args)]
+pub struct InitArgs {
+    /// The model: an MJCF (.xml) or URDF (.urdf) file.
+    pub model: std::path::PathBuf,
+    /// The description to write.
+    #[arg(long, default_value = "robot.toml")]
+    pub out: std::path::PathBuf,
+    /// Replace an existing file at --out.
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// `tfswalk robot check` flags.
+#[derive(Args)]
+pub struct CheckArgs {
+    /// A robot description .toml (or a bundled robot's name).
+    pub robot: String,
+    /// Print one JSON array of {check, ok, detail}.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Runs `tfswalk robot …`.
+pub fn run(c: RobotCmd) -> Result<()> {
+    match c {
+        RobotCmd::Init(a) => init(a),
+        RobotCmd::Check(a) => {
+            let robot = load_robot(&a.robot)?;
+            report_checks(&robot, a.json)
+        }
+    }
+}
+
+fn init(a: InitArgs) -> Result<()> {
+    anyhow::ensure!(
+        a.model.is_file(),
+        "{}: no such model file (an MJCF .xml or a URDF .urdf)",
+        a.model.display()
+    );
+    if a.out.exists() && !a.force {
+        anyhow::bail!(
+            "{} exists: choose another --out, or --force to replace it",
+            a.out.display()
+        );
+    }
+    let relative = study::walks::relative_path(&a.model, &a.out);
+    let p = sim::robot::init::propose(&a.model, &relative)
+        .with_context(|| format!("robot init {}", a.model.display()))?;
+    study::write_atomic(&a.out, &p.toml())?;
+    println!(
+        "wrote {} (robot '{}', model {})",
+        a.out.display(),
+        p.name,
+        relative
+    );
+    for (g, f) in gait::GAIT_JOINTS.iter().zip(&p.joints) {
+        match f {
+            Some(f) => println!(
+                "  {:<20} {:<24} sign {:+}{}{}",
+                g.name(),
+                f.joint,
+                f.sign as i32,
+                if f.offset != 0.0 {
+                    format!(", offset {:.2}", f.offset)
+                } else {
+                    String::new()
+                },
+                if f.check.is_some() { "  (CHECK)" } else { "" }
+            ),
+            None => println!("  {:<20} NOT FOUND (CHECK)", g.name()),
+        }
+    }
+    let checks = p.toml().matches("# CHECK").count();
+    println!(
+        "  {checks} item(s) marked '# CHECK:' in {}",
+        a.out.display()
+    );
+    if !p.complete() {
+        anyhow::bail!(
+            "some gait joints were not found: name them in {} ([joints]), then run `tfswalk robot check {}`",
+            a.out.display(),
+            a.out.display()
+        );
+    }
+    let robot = load_robot(&a.out.display().to_string())?;
+    println!("robot check {}:", a.out.display());
+    report_checks(&robot, false)
+}
+
+/// Prints `robot check`'s lines; fails when any check fails.
+fn report_checks(robot: &Robot, json: bool) -> Result<()> {
+    let lines = sim::robot::check::check(robot);
+    if json {
+        println!("{}", serde_json::to_string(&lines)?);
+    } else {
+        for l in &lines {
+            println!(
+                "  {} {:<26} {}",
+                if l.ok { "ok  " } else { "FAIL" },
+                l.check,
+                l.detail
+            );
+        }
+    }
+    let failed: Vec<&str> = lines
+        .iter()
+        .filter(|l| !l.ok)
+        .map(|l| l.check.as_str())
+        .collect();
+    if !failed.is_empty() {
+        anyhow::bail!(
+            "{} of {} checks failed: {}",
+            failed.len(),
+            lines.len(),
+            failed.join(", ")
+        );
+    }
+    Ok(())
+}
