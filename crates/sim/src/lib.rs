@@ -46,3 +46,27 @@ pub use film::{Film, Scene};
 pub use mujoco_rs;
 pub use noise::{DomainRandomization, NoiseConfig};
 pub use robot::{BUNDLED, PsoSettings, Robot, RobotError};
+
+/// Sends MuJoCo's own messages (warnings such as a diverging simulation's) to `tracing` (errors
+/// and warnings at their level, information at debug), target `mujoco`, instead of MuJoCo's default of printing them and appending them to a
+/// `MUJOCO_LOG.TXT` in whatever folder the program runs in. The CLI calls it first thing.
+///
+/// # Safety
+/// MuJoCo's handler is a process global: call this before any other thread uses MuJoCo.
+pub unsafe fn route_mujoco_log() {
+    fn to_tracing(m: &mujoco_rs::wrappers::mj_logging::MjLogMessage) {
+        use mujoco_rs::wrappers::mj_logging::MjtLogLevel;
+        let text = match m.body() {
+            Some(body) => format!("{}: {body}", m.subject()),
+            None => m.subject().to_string(),
+        };
+        match m.level() {
+            MjtLogLevel::mjLOG_ERROR => tracing::error!(target: "mujoco", "{text}"),
+            MjtLogLevel::mjLOG_WARNING => tracing::warn!(target: "mujoco", "{text}"),
+            // Information (compile timings and the like): only when asked for.
+            _ => tracing::debug!(target: "mujoco", "{text}"),
+        }
+    }
+    // SAFETY: the caller guarantees no other thread uses MuJoCo yet.
+    unsafe { mujoco_rs::logging::set_log_handler(to_tracing) };
+}

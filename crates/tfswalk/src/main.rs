@@ -84,6 +84,8 @@ fn main() -> ExitCode {
         )
         .with_writer(std::io::stderr)
         .init();
+    // SAFETY: no thread has been started yet.
+    unsafe { sim::route_mujoco_log() };
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Gait(c) => cmd::gait::run(c),

@@ -71,7 +71,8 @@ pub struct Proposal {
 }
 
 /// The Robonova-I's leg length (m), hip pitch axis to sole: Table 1's search space was made for it.
-const ROBONOVA_LEG: f64 = 0.125;
+/// (Measured by this module's rule, hip pitch axis to the lowest geom, on robots/robonova.)
+const ROBONOVA_LEG: f64 = 0.160;
 
 struct Joint {
     id: usize,
@@ -538,11 +539,12 @@ impl Proposal {
              {ROBONOVA_LEG} m) = {scale:.2}: a leg swings like a pendulum of its length",
             self.leg_length
         );
+        let t = gait::SearchSpace::table1().bounds[gait::Param::T as usize];
         let _ = writeln!(
             w,
             "search_space = {{ T = [{}, {}] }}",
-            fmt(0.2 * scale),
-            fmt(1.0 * scale)
+            fmt(t.lo * scale),
+            fmt(t.hi * scale)
         );
         let _ = writeln!(
             w,
