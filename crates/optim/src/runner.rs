@@ -315,8 +315,14 @@ impl<O: Serialize + serde::de::DeserializeOwned> Checkpoint<O> {
             path: path.to_path_buf(),
             source,
         })?;
+        Checkpoint::from_json(&text, path)
+    }
+
+    /// Parses a checkpoint's text (read from `path`, which errors name); a version other than
+    /// [`CHECKPOINT_VERSION`] is refused.
+    pub fn from_json(text: &str, path: &Path) -> Result<Checkpoint<O>, CheckpointError> {
         let ck: Checkpoint<O> =
-            serde_json::from_str(&text).map_err(|e| CheckpointError::Corrupt {
+            serde_json::from_str(text).map_err(|e| CheckpointError::Corrupt {
                 path: path.to_path_buf(),
                 msg: e.to_string(),
             })?;

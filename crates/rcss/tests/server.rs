@@ -203,3 +203,40 @@ fn effectors_are_validated_against_the_robot_before_connecting() {
     let k1 = Robot::load("k1").unwrap();
     assert!(rcss::trial::validate_effectors(&k1, &["te1".into()]).is_err());
 }
+
+#[test]
+fn a_server_killed_mid_trial_is_a_clear_error_within_the_timeout_and_no_result() {
+    let robot = t1();
+    let mut server = Server::start(Duration::from_secs(60)).expect("server");
+    let (agent, monitor) = (server.agent_addr(), server.monitor_addr());
+    let pid = server.pid().expect("a pid").to_string();
+    // Kill it (SIGKILL: no goodbye) half a second into the trials.
+    let killer = std::thread::spawn(move || {
+        std::thread::sleep(Duration::from_millis(1500));
+        let _ = std::process::Command::new("kill").args(["-9", &pid]).status();
+    });
+    let walk = gait::preset("learned:t1").unwrap().gait();
+    let at = rcss::evaluate::ServerAt::Addresses { agent, monitor };
+    let t = Instant::now();
+    let r = rcss::evaluate::league_trials(
+        &robot,
+        &walk,
+        3,
+        1,
+        &rcss::evaluate::league_protocol(),
+        &at,
+        Duration::from_secs(2),
+    );
+    killer.join().unwrap();
+    let e = r.expect_err("no trials reported from a killed server");
+    let msg = e.to_string();
+    assert!(msg.starts_with("trial 0:"), "{msg}");
+    assert!(
+        msg.contains("closed the connection") || msg.contains("timed out") || msg.contains("reset"),
+        "{msg}"
+    );
+    // Within the wait limit of the cycle that was cut off, not the trials' 65 s.
+    assert!(t.elapsed() < Duration::from_secs(10), "{:?}", t.elapsed());
+    assert!(!server.is_alive());
+    server.stop();
+}

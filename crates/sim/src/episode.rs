@@ -150,8 +150,10 @@ pub fn run_episode<P: Plant>(
     gait.startup.move_s = gait.startup.move_s.min(cfg.settle_s);
     let rest_gait = robot.rest_gait();
     let mut targets = vec![0.0; robot.actuated.len()];
-    let settle_ticks = (cfg.settle_s / period).round() as usize;
-    let walk_ticks = (cfg.walk_s / period).round() as usize;
+    // Whole control periods, never more than declared (a duration that is a whole number of
+    // periods, as every shipped protocol's, counts exactly).
+    let ticks = |s: f64| (s / period + 1e-9).floor() as usize;
+    let (settle_ticks, walk_ticks) = (ticks(cfg.settle_s), ticks(cfg.walk_s));
     let (mut x0, mut y0) = (start[0], start[1]);
     let mut result = RunResult::empty();
     let mut heading = gait::HeadingFilter::of(&gait);

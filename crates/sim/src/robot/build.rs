@@ -65,6 +65,12 @@ impl Robot {
         Robot::build(spec, model, &path.display().to_string())
     }
 
+    /// A robot from a description's text (`origin` names it in errors) over an already compiled
+    /// `model`: every field parsed and validated against the model, as [`Robot::load`] does.
+    pub fn from_description(text: &str, model: MjModel, origin: &str) -> Result<Robot, RobotError> {
+        Robot::build(parse_spec(text, origin)?, model, origin)
+    }
+
     fn build(spec: RobotSpec, mut model: MjModel, origin: &str) -> Result<Robot, RobotError> {
         let path = origin.to_string();
         let invalid = |field: &str, msg: String| RobotError::Invalid {
