@@ -213,7 +213,9 @@ fn a_server_killed_mid_trial_is_a_clear_error_within_the_timeout_and_no_result()
     // Kill it (SIGKILL: no goodbye) half a second into the trials.
     let killer = std::thread::spawn(move || {
         std::thread::sleep(Duration::from_millis(1500));
-        let _ = std::process::Command::new("kill").args(["-9", &pid]).status();
+        let _ = std::process::Command::new("kill")
+            .args(["-9", &pid])
+            .status();
     });
     let walk = gait::preset("learned:t1").unwrap().gait();
     let at = rcss::evaluate::ServerAt::Addresses { agent, monitor };

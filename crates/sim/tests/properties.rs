@@ -22,29 +22,31 @@ fn protocol() -> impl Strategy<Value = ExperimentConfig> {
         (0.0f64..5.0, 0.0f64..0.5, 0.0f64..0.3, 0.01f64..0.5),
         proptest::option::of((0.3f64..1.5, 0.3f64..1.5, 0u32..4, 0.0f64..0.05)),
     )
-        .prop_map(|((settle, walk, runs), (pose, yaw, sd), (rate, force, dur, drift), dr)| {
-            ExperimentConfig {
-                settle_s: settle,
-                walk_s: walk,
-                runs,
-                posture_drift: drift,
-                noise: NoiseConfig {
-                    pose_xy: pose,
-                    yaw_deg: yaw,
-                    actuator_sd: sd,
-                    push_rate: rate,
-                    push_force: force,
-                    push_duration: dur,
-                },
-                randomization: dr.map(|(lo, hi, latency, offset)| DomainRandomization {
-                    friction: [lo.min(hi), lo.max(hi)],
-                    latency_periods: latency,
-                    joint_offset: offset,
-                    ..DomainRandomization::default()
-                }),
-                ..ExperimentConfig::default()
-            }
-        })
+        .prop_map(
+            |((settle, walk, runs), (pose, yaw, sd), (rate, force, dur, drift), dr)| {
+                ExperimentConfig {
+                    settle_s: settle,
+                    walk_s: walk,
+                    runs,
+                    posture_drift: drift,
+                    noise: NoiseConfig {
+                        pose_xy: pose,
+                        yaw_deg: yaw,
+                        actuator_sd: sd,
+                        push_rate: rate,
+                        push_force: force,
+                        push_duration: dur,
+                    },
+                    randomization: dr.map(|(lo, hi, latency, offset)| DomainRandomization {
+                        friction: [lo.min(hi), lo.max(hi)],
+                        latency_periods: latency,
+                        joint_offset: offset,
+                        ..DomainRandomization::default()
+                    }),
+                    ..ExperimentConfig::default()
+                }
+            },
+        )
 }
 
 /// A point of the Robonova-I's search space for a CM walk (unit-cube coordinates).
@@ -52,7 +54,10 @@ fn walk() -> impl Strategy<Value = gait::Gait> {
     proptest::collection::vec(0.0f64..=1.0, 10).prop_map(|u| {
         let space = robot().space.clone();
         let x = space.from_unit(gait::Model::Cm, &u);
-        gait::Gait::new(gait::Model::Cm, gait::Params::from_vector(gait::Model::Cm, &x))
+        gait::Gait::new(
+            gait::Model::Cm,
+            gait::Params::from_vector(gait::Model::Cm, &x),
+        )
     })
 }
 

@@ -1206,3 +1206,77 @@ fn a_walk_outside_the_robots_search_space_is_played_with_a_warning_naming_it() {
         "outside the search space",
     );
 }
+
+#[test]
+fn a_kill_9_at_a_random_point_then_resume_is_bit_identical() {
+    let base = |dir: &Path| -> Vec<String> {
+        [
+            "optimize",
+            "--robot",
+            "robonova",
+            "--model",
+            "am",
+            "--algo",
+            "cmaes",
+            "--runs",
+            "1",
+            "--evals",
+            "240",
+            "--report-trials",
+            "0",
+            "--json",
+            "--out",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .chain([dir.to_str().unwrap().to_string()])
+        .collect()
+    };
+    let whole = tmp("kill-whole");
+    let reference = json(&ok(&base(&whole)
+        .iter()
+        .map(String::as_str)
+        .collect::<Vec<_>>()));
+    // A point of the run drawn from the clock: 0.3–1.3 s in, after the first checkpoint.
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .unwrap()
+        .subsec_nanos();
+    let at = std::time::Duration::from_millis(300 + u64::from(nanos % 1000));
+    let cut = tmp("kill-cut");
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_tfswalk"))
+        .args(base(&cut))
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(at);
+    let killed = child.try_wait().unwrap().is_none();
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+    let mut resume = base(&cut);
+    resume.push("--resume".into());
+    let resume: Vec<&str> = resume.iter().map(String::as_str).collect();
+    let resumed = if cut.join("checkpoint.json").exists() {
+        json(&ok(&resume))
+    } else {
+        // Killed before the first generation was written: nothing to resume, start afresh.
+        let _ = std::fs::remove_dir_all(&cut);
+        json(&ok(&base(&cut)
+            .iter()
+            .map(String::as_str)
+            .collect::<Vec<_>>()))
+    };
+    assert_eq!(
+        resumed["best_fitness"], reference["best_fitness"],
+        "killed after {at:?} (still running: {killed})"
+    );
+    assert_eq!(
+        read(&whole.join("history.csv")),
+        read(&cut.join("history.csv"))
+    );
+    assert_eq!(
+        read_json(&whole.join("best_gait.json"))["parameters"],
+        read_json(&cut.join("best_gait.json"))["parameters"]
+    );
+}
