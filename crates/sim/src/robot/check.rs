@@ -101,7 +101,9 @@ pub fn check(robot: &Robot) -> Vec<CheckLine> {
                 Measure::FootY => rel(data.xpos()[foot])[1],
                 Measure::SoleForwardZ => axis_in_torso(data, t, foot, 0)[2],
                 Measure::SoleLeftZ => axis_in_torso(data, t, foot, 1)[2],
-                Measure::HandX => rel(data.xpos()[farthest_below(m, data, body)])[0],
+                Measure::HandX => {
+                    rel(data.xpos()[super::farthest_below(m, data, body, data.xpos()[body])])[0]
+                }
             }
         };
         pose(&mut data, &rest);
@@ -226,26 +228,6 @@ fn axis_in_torso(data: &MjData<&MjModel>, torso: usize, body: usize, k: usize) -
     let world = [b[k], b[3 + k], b[6 + k]];
     let r = data.xmat()[torso];
     std::array::from_fn(|i| (0..3).map(|j| r[3 * j + i] * world[j]).sum())
-}
-
-/// The body below `body` (itself included) farthest from it: a hand for a shoulder.
-fn farthest_below(m: &MjModel, data: &MjData<&MjModel>, body: usize) -> usize {
-    let parent = m.body_parentid();
-    let o = data.xpos()[body];
-    (1..m.ffi().nbody as usize)
-        .filter(|&b| {
-            let mut x = b;
-            while x != 0 && x != body {
-                x = parent[x] as usize;
-            }
-            x == body
-        })
-        .max_by(|&a, &b| {
-            let d =
-                |q: [f64; 3]| (q[0] - o[0]).powi(2) + (q[1] - o[1]).powi(2) + (q[2] - o[2]).powi(2);
-            d(data.xpos()[a]).total_cmp(&d(data.xpos()[b]))
-        })
-        .unwrap_or(body)
 }
 
 /// The lowest point (world z) of the robot's colliding geoms.

@@ -266,18 +266,7 @@ pub fn propose(model_path: &Path, relative: &str) -> Result<Proposal, RobotError
         };
         // The arm's direction at zero: from the shoulder to the farthest body below it.
         let b0 = m.jnt_bodyid()[s.id] as usize;
-        let hand = (1..m.ffi().nbody as usize)
-            .filter(|&b| {
-                let mut x = b;
-                while x != 0 && x != b0 {
-                    x = parent[x] as usize;
-                }
-                x == b0
-            })
-            .max_by(|&a, &b| {
-                dist(data.xpos()[a], s.anchor).total_cmp(&dist(data.xpos()[b], s.anchor))
-            })
-            .unwrap_or(b0);
+        let hand = super::farthest_below(m, &data, b0, s.anchor);
         let d = to_torso(sub(data.xpos()[hand], s.anchor));
         // The rotation about +Y that takes the arm's direction in the X–Z plane to straight down:
         // the arm's angle from down towards +X.

@@ -338,3 +338,26 @@ pub fn geom_spans<M: mujoco_rs::wrappers::mj_model::traits::ModelType>(
         .collect();
     if colliding.is_empty() { all } else { colliding }
 }
+
+/// The body in the subtree of `body` (itself included) whose origin is farthest from `from` in
+/// `data`: the hand of an arm whose shoulder is `body`.
+pub fn farthest_below<M: mujoco_rs::wrappers::mj_model::traits::ModelType>(
+    model: &MjModel,
+    data: &MjData<M>,
+    body: usize,
+    from: [f64; 3],
+) -> usize {
+    let parent = model.body_parentid();
+    let below = |b: usize| {
+        let mut x = b;
+        while x != 0 && x != body {
+            x = parent[x] as usize;
+        }
+        x == body
+    };
+    let d2 = |p: [f64; 3]| (0..3).map(|k| (p[k] - from[k]).powi(2)).sum::<f64>();
+    (1..model.ffi().nbody as usize)
+        .filter(|&b| below(b))
+        .max_by(|&a, &b| d2(data.xpos()[a]).total_cmp(&d2(data.xpos()[b])))
+        .unwrap_or(body)
+}

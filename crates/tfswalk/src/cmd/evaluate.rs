@@ -21,6 +21,19 @@ pub struct EvaluateArgs {
     pub run: TrialArgs,
     #[command(flatten)]
     pub protocol: super::protocol::ProtocolArgs,
+    #[command(flatten)]
+    pub adjust: WalkArgs,
+    /// Print one JSON object on stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// Also write trials.csv and one trajectory CSV per trial into this directory.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// The adjustments a walk is played with (shared by `evaluate` and `replay`).
+#[derive(Args, Clone, Copy)]
+pub struct WalkArgs {
     /// Multiply every amplitude (the paper's transfer used 0.6).
     #[arg(long)]
     pub scale: Option<f64>,
@@ -34,12 +47,6 @@ pub struct EvaluateArgs {
     /// Play a walk outside the robot's search space without the warning on stderr.
     #[arg(long)]
     pub allow_out_of_bounds: bool,
-    /// Print one JSON object on stdout.
-    #[arg(long)]
-    pub json: bool,
-    /// Also write trials.csv and one trajectory CSV per trial into this directory.
-    #[arg(long)]
-    pub out: Option<PathBuf>,
 }
 
 /// How a set of independent trials runs (shared by `evaluate` and `report`).
@@ -66,10 +73,10 @@ impl EvaluateArgs {
             seed: self.run.seed,
             threads: self.run.threads,
             protocol: self.protocol.spec(),
-            scale: self.scale,
-            period: self.period,
-            ramp_steps: self.ramp_steps,
-            allow_out_of_bounds: self.allow_out_of_bounds,
+            scale: self.adjust.scale,
+            period: self.adjust.period,
+            ramp_steps: self.adjust.ramp_steps,
+            allow_out_of_bounds: self.adjust.allow_out_of_bounds,
         }
     }
 }

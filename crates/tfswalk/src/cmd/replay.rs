@@ -35,18 +35,8 @@ pub struct ReplayArgs {
     /// Frames per second of the recorded poses (5–120).
     #[arg(long, default_value_t = 30.0)]
     pub fps: f64,
-    /// Multiply every amplitude (the paper's transfer used 0.6).
-    #[arg(long)]
-    pub scale: Option<f64>,
-    /// Override the period T (s).
-    #[arg(long)]
-    pub period: Option<f64>,
-    /// Override the walk's start-up ramp (steps).
-    #[arg(long, value_name = "STEPS")]
-    pub ramp_steps: Option<f64>,
-    /// Play a walk outside the robot's search space without the warning on stderr.
-    #[arg(long)]
-    pub allow_out_of_bounds: bool,
+    #[command(flatten)]
+    pub adjust: super::evaluate::WalkArgs,
     /// Distance between the lanes of several walks (m; default 1.5 × the robot's height).
     #[arg(long, value_name = "M")]
     pub lane_spacing: Option<f64>,
@@ -122,10 +112,10 @@ impl ReplayArgs {
             seconds: self.seconds,
             fps: self.fps,
             protocol: self.protocol.spec(),
-            scale: self.scale,
-            period: self.period,
-            ramp_steps: self.ramp_steps,
-            allow_out_of_bounds: self.allow_out_of_bounds,
+            scale: self.adjust.scale,
+            period: self.adjust.period,
+            ramp_steps: self.adjust.ramp_steps,
+            allow_out_of_bounds: self.adjust.allow_out_of_bounds,
             lane_spacing: self.lane_spacing,
         }
     }
