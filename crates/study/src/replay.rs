@@ -19,6 +19,9 @@ use sim::{Evaluator, ExperimentConfig, Film, Robot, RunResult, Scene, Trajectory
 use std::path::Path;
 use std::sync::Arc;
 
+/// The most frames a replay holds, all lanes together.
+pub const MAX_FRAMES: f64 = 36_000.0;
+
 /// The frame rates a replay may be filmed at (frames per second).
 pub const FPS_RANGE: std::ops::RangeInclusive<f64> = 5.0..=120.0;
 
@@ -140,6 +143,16 @@ pub fn replay(config: &ReplayConfig) -> Result<Replay> {
             .check()
             .map_err(|e| anyhow::anyhow!("protocol: {e}"))?;
     }
+    // Checked before anything is simulated: a page holds every frame of every lane.
+    let frames = (protocol.settle_s + protocol.walk_s) * config.fps * config.gaits.len() as f64;
+    ensure!(
+        frames <= MAX_FRAMES,
+        "--seconds/--fps: {:.0} s at {} fps in {} lane(s) is {frames:.0} frames: a replay holds at \
+         most {MAX_FRAMES} (e.g. 10 minutes of one walk at 60 fps)",
+        protocol.settle_s + protocol.walk_s,
+        config.fps,
+        config.gaits.len()
+    );
     let mut warnings = Vec::new();
     let gaits = config
         .gaits
