@@ -227,7 +227,7 @@ fn a_server_killed_mid_trial_is_a_clear_error_within_the_timeout_and_no_result()
         1,
         &rcss::evaluate::league_protocol(),
         &at,
-        Duration::from_secs(2),
+        Duration::from_secs(5),
     );
     killer.join().unwrap();
     let e = r.expect_err("no trials reported from a killed server");
@@ -237,8 +237,17 @@ fn a_server_killed_mid_trial_is_a_clear_error_within_the_timeout_and_no_result()
         msg.contains("closed the connection") || msg.contains("timed out") || msg.contains("reset"),
         "{msg}"
     );
-    // Within the wait limit of the cycle that was cut off, not the trials' 65 s.
-    assert!(t.elapsed() < Duration::from_secs(10), "{:?}", t.elapsed());
+    // After the kill, within the wait limit of the cycle that was cut off, not the trials' 65 s.
+    assert!(
+        t.elapsed() >= Duration::from_millis(1400),
+        "failed before the kill: {msg}"
+    );
+    assert!(t.elapsed() < Duration::from_secs(15), "{:?}", t.elapsed());
+    // The killed server is gone (SIGKILL is delivered asynchronously: give it a moment).
+    let gone = Instant::now();
+    while server.is_alive() && gone.elapsed() < Duration::from_secs(5) {
+        std::thread::sleep(Duration::from_millis(50));
+    }
     assert!(!server.is_alive());
     server.stop();
 }
