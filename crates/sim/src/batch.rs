@@ -4,8 +4,8 @@
 //! thread count and order.
 
 use crate::episode::run_episode;
-use crate::experiment::{DrDraw, Evaluation, ExperimentConfig, RunResult, Trajectory};
-use crate::film::{Film, Filmed, Scene, frame_every};
+use crate::experiment::{DrDraw, Evaluation, ExperimentConfig, RunResult, Trajectory, run_once};
+use crate::film::{Film, Filmed, Scene};
 use crate::noise::stream;
 use crate::plant::MujocoPlant;
 use crate::robot::Robot;
@@ -54,17 +54,13 @@ impl Evaluator {
         log: Option<&mut Trajectory>,
     ) -> RunResult {
         self.with_plant(data, seed, index, run, |data, dr, rng| {
-            let mut plant = MujocoPlant::new(&self.robot, data, &self.config, dr);
-            let res = run_episode(&mut plant, &self.robot, gait, &self.config, rng, log);
-            match res {
-                Ok(r) => r,
-                Err(never) => match never {},
-            }
+            run_once(&self.robot, data, gait, &self.config, rng, dr, log)
         })
     }
 
-    /// Run `run` of candidate `index` (the very run [`Evaluator::run`] makes), filmed at `fps`
-    /// frames per second: its outcome, its trajectory and the poses of `scene`'s bodies.
+    /// Run `run` of candidate `index` (the very run [`Evaluator::run`] makes), filmed every
+    /// `every` control periods ([`crate::film::frame_every`]): its outcome, its trajectory and
+    /// the poses of `scene`'s bodies.
     pub fn film(
         &self,
         scene: &Scene,
@@ -72,15 +68,14 @@ impl Evaluator {
         seed: u64,
         index: u64,
         run: u64,
-        fps: f64,
+        every: usize,
     ) -> (RunResult, Trajectory, Film) {
         let mut data = MjData::new(&self.robot.model);
-        let every = frame_every(self.robot.spec.control_period, fps);
         self.with_plant(&mut data, seed, index, run, |data, dr, rng| {
             let plant = MujocoPlant::new(&self.robot, data, &self.config, dr);
             let mut log = Trajectory::default();
             let mut filmed = Filmed::new(plant, scene, every);
-            let res = run_episode(
+            let Ok(res) = run_episode(
                 &mut filmed,
                 &self.robot,
                 gait,
@@ -88,10 +83,6 @@ impl Evaluator {
                 rng,
                 Some(&mut log),
             );
-            let res = match res {
-                Ok(r) => r,
-                Err(never) => match never {},
-            };
             (res, log, filmed.finish())
         })
     }

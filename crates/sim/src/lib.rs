@@ -48,8 +48,9 @@ pub use noise::{DomainRandomization, NoiseConfig};
 pub use robot::{BUNDLED, PsoSettings, Robot, RobotError};
 
 /// Sends MuJoCo's own messages (warnings such as a diverging simulation's) to `tracing` (errors
-/// and warnings at their level, information at debug), target `mujoco`, instead of MuJoCo's default of printing them and appending them to a
-/// `MUJOCO_LOG.TXT` in whatever folder the program runs in. The CLI calls it first thing.
+/// and warnings at their level, information at debug), target `mujoco`, instead of MuJoCo's
+/// default of printing them and appending them to a `MUJOCO_LOG.TXT` in whatever folder the
+/// program runs in. The CLI calls it first thing.
 ///
 /// # Safety
 /// MuJoCo's handler is a process global: call this before any other thread uses MuJoCo.

@@ -216,10 +216,8 @@ pub fn run_once<M: ModelType>(
     log: Option<&mut Trajectory>,
 ) -> RunResult {
     let mut plant = MujocoPlant::new(robot, data, cfg, dr);
-    match run_episode(&mut plant, robot, gait, cfg, rng, log) {
-        Ok(r) => r,
-        Err(never) => match never {},
-    }
+    let Ok(r) = run_episode(&mut plant, robot, gait, cfg, rng, log);
+    r
 }
 
 #[cfg(test)]

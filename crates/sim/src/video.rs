@@ -185,9 +185,10 @@ impl Painter {
     }
 }
 
-/// Thin bars on the floor every metre around the torso's paths (3 m beyond them): centre and
-/// half-sizes of each, at most 400.
+/// Boxes to draw: centre and half-sizes of each (m).
 type Bars = Vec<([f64; 3], [f64; 3])>;
+
+/// Thin bars on the floor every metre around the torso's paths (3 m beyond them), at most 400.
 fn floor_grid(films: &[&Film], nq: usize, root: Option<usize>) -> Bars {
     let Some(root) = root else {
         return Vec::new();

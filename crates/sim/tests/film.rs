@@ -16,7 +16,14 @@ fn a_filmed_trial_is_the_unfilmed_trial() {
     };
     let ev = Evaluator::new(robot.clone(), cfg.randomized(), 1);
     let scene = Scene::of(&robot.model, robot.torso);
-    let (filmed, traj, film) = ev.film(&scene, &walk, 3, 0, 1, 30.0);
+    let (filmed, traj, film) = ev.film(
+        &scene,
+        &walk,
+        3,
+        0,
+        1,
+        sim::film::frame_every(robot.spec.control_period, 30.0),
+    );
     let plain = ev.trials(&walk, 2, 3, 0);
     assert_eq!(
         filmed, plain[1].0,

@@ -205,7 +205,7 @@ pub fn film(
     let trials = walks
         .iter()
         .map(|(label, gait)| {
-            let (result, traj, film) = ev.film(&scene, gait, seed, 0, trial, fps);
+            let (result, traj, film) = ev.film(&scene, gait, seed, 0, trial, every);
             (label.clone(), result, traj, film)
         })
         .collect();

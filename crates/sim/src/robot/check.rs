@@ -15,7 +15,7 @@
 //! * **fall rule** — it fires for the robot laid on its back, and not while standing.
 
 use super::Robot;
-use gait::{GAIT_JOINTS, Gait, JointTargets, Params};
+use gait::{GAIT_JOINTS, Gait, Params};
 use mujoco_rs::prelude::*;
 
 /// One check's outcome.
@@ -77,15 +77,6 @@ pub fn check(robot: &Robot) -> Vec<CheckLine> {
     let mut data = MjData::new(m);
     // Kinematics with the torso upright at the origin, in the rest pose plus one gait joint.
     let rest = robot.rest_gait();
-    let pose = |data: &mut MjData<&MjModel>, targets: &JointTargets| {
-        robot.place(data, 0.0, 0.0, 0.0);
-        let mut q = vec![0.0; robot.actuated.len()];
-        robot.model_targets(targets, &mut q);
-        for (a, v) in robot.actuated.iter().zip(&q) {
-            data.qpos_mut()[a.qpos] = *v;
-        }
-        data.forward_kinematics();
-    };
     for (g, gj) in GAIT_JOINTS.iter().enumerate() {
         let name = gj.name();
         let left = name.starts_with("left");
@@ -106,11 +97,11 @@ pub fn check(robot: &Robot) -> Vec<CheckLine> {
                 }
             }
         };
-        pose(&mut data, &rest);
+        robot.pose_at(&mut data, &rest);
         let before = value(&data);
         let mut moved = rest;
         moved[g] += 0.1;
-        pose(&mut data, &moved);
+        robot.pose_at(&mut data, &moved);
         let change = value(&data) - before;
         let ok = change * want > 1e-4;
         out.push(line(
@@ -131,13 +122,13 @@ pub fn check(robot: &Robot) -> Vec<CheckLine> {
     }
     // The ankle rule in a crouch.
     let crouch = posture(-0.35, 0.7);
-    pose(&mut data, &rest);
+    robot.pose_at(&mut data, &rest);
     let level: Vec<[f64; 3]> = robot
         .feet
         .iter()
         .map(|f| axis_in_torso(&data, robot.torso, *f, 2))
         .collect();
-    pose(&mut data, &crouch.initial_posture());
+    robot.pose_at(&mut data, &crouch.initial_posture());
     let worst = robot
         .feet
         .iter()
@@ -168,16 +159,8 @@ pub fn check(robot: &Robot) -> Vec<CheckLine> {
         ),
     ));
     // How far the crouch lowers the torso over planted feet, by kinematics.
-    let foot_z = |data: &MjData<&MjModel>| {
-        let f = robot
-            .feet
-            .map(|f| torso_frame(data, robot.torso, data.xpos()[f])[2]);
-        0.5 * (f[0] + f[1])
-    };
-    pose(&mut data, &rest);
-    let at_rest = foot_z(&data);
-    pose(&mut data, &crouch.initial_posture());
-    let drop = foot_z(&data) - at_rest;
+    let drop = robot.torso_over_feet(&mut data, &rest)[2]
+        - robot.torso_over_feet(&mut data, &crouch.initial_posture())[2];
     // Standing in the rest pose and in a crouch; the fall rule while standing.
     for (label, gait, lower) in [
         ("stand rest", posture(0.0, 0.0), 0.0),

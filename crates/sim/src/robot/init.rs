@@ -414,7 +414,8 @@ fn servo_lines(m: &MjModel, found: &[Option<Found>; NUM_GAIT_JOINTS], mass: f64)
             .unwrap_or("")
             .to_string()
     };
-    let is_position = |a: usize| gain[a][0] > 0.0 && bias[a][1] == -gain[a][0];
+    // MuJoCo's <position>: gain kp, bias [0, −kp, −kv]; <velocity>: bias [0, 0, −kv].
+    let is_position = |a: usize| gain[a][0] > 0.0 && bias[a][1] == -gain[a][0] && bias[a][2] <= 0.0;
     let is_velocity = |a: usize| bias[a][1] == 0.0 && bias[a][2] < 0.0;
     if acts.len() >= 2 * mapped.len() {
         let suffix = |pick: &dyn Fn(usize) -> bool| {
@@ -439,16 +440,8 @@ fn servo_lines(m: &MjModel, found: &[Option<Found>; NUM_GAIT_JOINTS], mass: f64)
             ];
         }
     }
-    let position = acts
-        .iter()
-        .filter(|&&a| {
-            bias[a][1] < 0.0 && bias[a][2] <= 0.0 && gain[a][0] > 0.0 && bias[a][1] == -gain[a][0]
-        })
-        .count();
-    let velocity = acts
-        .iter()
-        .filter(|&&a| bias[a][1] == 0.0 && bias[a][2] < 0.0)
-        .count();
+    let position = acts.iter().filter(|&&a| is_position(a)).count();
+    let velocity = acts.iter().filter(|&&a| is_velocity(a)).count();
     if acts.len() < mapped.len() {
         return vec![
             "kind = \"position\"".into(),

@@ -138,21 +138,38 @@ impl Robot {
         data: &mut MjData<M>,
         posture: &JointTargets,
     ) -> [f64; 2] {
-        let feet = self.feet;
-        let mut rel = |targets: &JointTargets| {
-            self.place(data, 0.0, 0.0, 0.0);
-            let mut q = vec![0.0; self.actuated.len()];
-            self.model_targets(targets, &mut q);
-            for (a, v) in self.actuated.iter().zip(&q) {
-                data.qpos_mut()[a.qpos] = v.clamp(a.range.0, a.range.1);
-            }
-            data.forward();
-            let (t, xpos) = (self.torso, data.xpos());
-            [0, 1].map(|k| xpos[t][k] - 0.5 * (xpos[feet[0]][k] + xpos[feet[1]][k]))
-        };
-        let at_rest = rel(&self.rest_gait());
-        let at_posture = rel(posture);
+        let at_rest = self.torso_over_feet(data, &self.rest_gait());
+        let at_posture = self.torso_over_feet(data, posture);
         [at_posture[0] - at_rest[0], at_posture[1] - at_rest[1]]
+    }
+
+    /// Puts the robot in `data` upright at the origin, each actuated joint at its target for the
+    /// gait angles `targets` (clamped to its range, the others at rest), and runs the forward
+    /// kinematics.
+    pub fn pose_at<M: mujoco_rs::wrappers::mj_model::traits::ModelType>(
+        &self,
+        data: &mut MjData<M>,
+        targets: &JointTargets,
+    ) {
+        self.place(data, 0.0, 0.0, 0.0);
+        let mut q = vec![0.0; self.actuated.len()];
+        self.model_targets(targets, &mut q);
+        for (a, v) in self.actuated.iter().zip(&q) {
+            data.qpos_mut()[a.qpos] = v.clamp(a.range.0, a.range.1);
+        }
+        data.forward_kinematics();
+    }
+
+    /// The torso's position relative to the midpoint of the feet (m, world frame = the robot's,
+    /// upright at the origin) in the pose of gait angles `targets` ([`Robot::pose_at`]).
+    pub fn torso_over_feet<M: mujoco_rs::wrappers::mj_model::traits::ModelType>(
+        &self,
+        data: &mut MjData<M>,
+        targets: &JointTargets,
+    ) -> [f64; 3] {
+        self.pose_at(data, targets);
+        let (t, f, xpos) = (self.torso, self.feet, data.xpos());
+        std::array::from_fn(|k| xpos[t][k] - 0.5 * (xpos[f[0]][k] + xpos[f[1]][k]))
     }
 
     /// Puts the robot in `data` in a pose known from outside (the league server's perception):

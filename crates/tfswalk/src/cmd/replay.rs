@@ -71,6 +71,15 @@ pub enum ReplayFormat {
 }
 
 impl ReplayFormat {
+    /// The video format, for a video.
+    fn video(self) -> Option<VideoFormat> {
+        match self {
+            ReplayFormat::Html => None,
+            ReplayFormat::Gif => Some(VideoFormat::Gif),
+            ReplayFormat::Mp4 => Some(VideoFormat::Mp4),
+        }
+    }
+
     fn extension(self) -> &'static str {
         match self {
             ReplayFormat::Html => "html",
@@ -130,24 +139,20 @@ pub fn run(a: ReplayArgs) -> Result<()> {
         height: a.height,
         ..Camera::default()
     };
-    if format != ReplayFormat::Html {
+    if format.video().is_some() {
+        // Before anything is simulated.
         camera.check()?;
     }
     let r = study::replay(&config)?;
     for w in &r.warnings {
         eprintln!("warning: {w}");
     }
-    let video_frames = match format {
-        ReplayFormat::Html => {
+    let video_frames = match format.video() {
+        None => {
             write_replay(&out, &r)?;
             None
         }
-        ReplayFormat::Gif | ReplayFormat::Mp4 => {
-            let f = if format == ReplayFormat::Gif {
-                VideoFormat::Gif
-            } else {
-                VideoFormat::Mp4
-            };
+        Some(f) => {
             let bar = (!a.json).then(|| {
                 let b = indicatif::ProgressBar::new(0).with_style(
                     indicatif::ProgressStyle::with_template(

@@ -163,7 +163,8 @@ fn init(a: InitArgs) -> Result<()> {
     let relative = study::walks::relative_path(&a.model, &a.out);
     let p = sim::robot::init::propose(&a.model, &relative)
         .with_context(|| format!("robot init {}", a.model.display()))?;
-    study::write_atomic(&a.out, &p.toml())?;
+    let text = p.toml();
+    study::write_atomic(&a.out, &text)?;
     println!(
         "wrote {} (robot '{}', model {})",
         a.out.display(),
@@ -187,7 +188,7 @@ fn init(a: InitArgs) -> Result<()> {
             None => println!("  {:<20} NOT FOUND (CHECK)", g.name()),
         }
     }
-    let checks = p.toml().matches("# CHECK").count();
+    let checks = text.matches("# CHECK").count();
     println!(
         "  {checks} item(s) marked '# CHECK:' in {}",
         a.out.display()
