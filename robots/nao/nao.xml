@@ -30,7 +30,7 @@
   <default>
     <geom solref="0.004 1" friction="0.8 0.005 0.0001" contype="1" conaffinity="0" rgba="0.85 0.85 0.9 1"/>
     <joint damping="0.05" armature="0.005" frictionloss="0.01"/>
-    <velocity kv="50" forcerange="-10 10"/>
+    <motor ctrlrange="-10 10"/>
   </default>
   <worldbody>
     <light pos="0 0 3" dir="0 0 -1" directional="true"/>
@@ -83,7 +83,7 @@
     </body>
 
     <body name="l_hip1" pos="-0.01 0.055 -0.115">
-      <joint name="l_hip_yaw_pitch" axis="0 0.7071 0.7071" range="-1.5708 0.0175"/>
+      <joint name="l_hip_yaw_pitch" axis="0 0.7071 -0.7071" range="-1.5708 0.0175"/>
       <geom name="l_hip1" type="sphere" size="0.01" mass="0.09" contype="0"/>
       <body name="l_hip2">
         <joint name="l_hip_roll" axis="1 0 0" range="-0.4363 0.7854"/>
@@ -108,7 +108,7 @@
     </body>
 
     <body name="r_hip1" pos="-0.01 -0.055 -0.115">
-      <joint name="r_hip_yaw_pitch" axis="0 0.7071 -0.7071" range="-1.5708 0.0175"/>
+      <joint name="r_hip_yaw_pitch" axis="0 0.7071 0.7071" range="-1.5708 0.0175"/>
       <geom name="r_hip1" type="sphere" size="0.01" mass="0.09" contype="0"/>
       <body name="r_hip2">
         <joint name="r_hip_roll" axis="1 0 0" range="-0.7854 0.4363"/>
@@ -135,27 +135,27 @@
     </body>
   </worldbody>
   <actuator>
-    <velocity name="he1" joint="neck_yaw"/>
-    <velocity name="he2" joint="neck_pitch"/>
-    <velocity name="lae1" joint="l_shoulder_pitch"/>
-    <velocity name="lae2" joint="l_shoulder_yaw"/>
-    <velocity name="lae3" joint="l_arm_roll"/>
-    <velocity name="lae4" joint="l_elbow_yaw"/>
-    <velocity name="rae1" joint="r_shoulder_pitch"/>
-    <velocity name="rae2" joint="r_shoulder_yaw"/>
-    <velocity name="rae3" joint="r_arm_roll"/>
-    <velocity name="rae4" joint="r_elbow_yaw"/>
-    <velocity name="lle1" joint="l_hip_yaw_pitch"/>
-    <velocity name="lle2" joint="l_hip_roll"/>
-    <velocity name="lle3" joint="l_hip_pitch"/>
-    <velocity name="lle4" joint="l_knee"/>
-    <velocity name="lle5" joint="l_ankle_pitch"/>
-    <velocity name="lle6" joint="l_ankle_roll"/>
-    <velocity name="rle1" joint="r_hip_yaw_pitch"/>
-    <velocity name="rle2" joint="r_hip_roll"/>
-    <velocity name="rle3" joint="r_hip_pitch"/>
-    <velocity name="rle4" joint="r_knee"/>
-    <velocity name="rle5" joint="r_ankle_pitch"/>
-    <velocity name="rle6" joint="r_ankle_roll"/>
+    <motor name="he1" joint="neck_yaw"/>
+    <motor name="he2" joint="neck_pitch"/>
+    <motor name="lae1" joint="l_shoulder_pitch"/>
+    <motor name="lae2" joint="l_shoulder_yaw"/>
+    <motor name="lae3" joint="l_arm_roll"/>
+    <motor name="lae4" joint="l_elbow_yaw"/>
+    <motor name="rae1" joint="r_shoulder_pitch"/>
+    <motor name="rae2" joint="r_shoulder_yaw"/>
+    <motor name="rae3" joint="r_arm_roll"/>
+    <motor name="rae4" joint="r_elbow_yaw"/>
+    <motor name="lle1" joint="l_hip_yaw_pitch"/>
+    <motor name="lle2" joint="l_hip_roll"/>
+    <motor name="lle3" joint="l_hip_pitch"/>
+    <motor name="lle4" joint="l_knee"/>
+    <motor name="lle5" joint="l_ankle_pitch"/>
+    <motor name="lle6" joint="l_ankle_roll"/>
+    <motor name="rle1" joint="r_hip_yaw_pitch"/>
+    <motor name="rle2" joint="r_hip_roll"/>
+    <motor name="rle3" joint="r_hip_pitch"/>
+    <motor name="rle4" joint="r_knee"/>
+    <motor name="rle5" joint="r_ankle_pitch"/>
+    <motor name="rle6" joint="r_ankle_roll"/>
   </actuator>
 </mujoco>

@@ -48,7 +48,7 @@ pub mod tfs;
 
 pub use file::{GaitFile, GaitFileError, Transfer};
 pub use model::{Model, Param, Params};
-pub use preset::{LEARNED, PRESETS, preset, preset_names};
+pub use preset::{LEARNED, PAPER_PRESET_KNEE, PRESETS, preset, preset_names};
 pub use space::{Bound, ParamError, SearchSpace};
 pub use steer::{HeadingFilter, HeadingHold};
 pub use template::WalkTemplate;

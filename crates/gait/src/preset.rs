@@ -3,6 +3,7 @@
 
 use crate::file::GaitFile;
 use crate::model::{Model, Params};
+use crate::tfs::KneeVariant;
 
 /// A named preset: name, model, search space, parameters in the model's order, and its source.
 pub struct Preset {
@@ -17,6 +18,11 @@ pub struct Preset {
     /// Where the numbers come from.
     pub source: &'static str,
 }
+
+/// The knee the paper's presets play: the smooth reading. Played in the real SimSpark from
+/// tfswalk's targets, the Table 10 CM set walks 12.06 m in 20 s with it (K = 12 s⁻¹, 0 falls in 5)
+/// and falls within a second with eq. 2 as printed at every loop gain tried (data/simspark/).
+pub const PAPER_PRESET_KNEE: KneeVariant = KneeVariant::Smooth;
 
 /// Every built-in preset.
 pub const PRESETS: &[Preset] = &[
@@ -118,6 +124,9 @@ pub fn preset(name: &str) -> Option<GaitFile> {
     PRESETS.iter().find(|p| p.name == name).map(|p| {
         let mut g = GaitFile::new(p.model, Params::from_vector(p.model, p.values));
         g.space = Some(p.space.to_string());
+        // The knee reading that reproduces the paper in its own simulator (SimSpark, measured:
+        // data/simspark/); eq. 2 as printed stays `KneeVariant::Paper`.
+        g.knee = PAPER_PRESET_KNEE;
         g.description = Some(format!(
             "{} of Maximo, Colombini & Ribeiro (2017)",
             p.source
@@ -142,6 +151,21 @@ mod tests {
             assert!(preset(p.name).is_some());
         }
         assert!(preset("paper:nope").is_none());
+        // The presets play the smooth knee; with the printed one they differ in nothing else.
+        for p in PRESETS {
+            let smooth = preset(p.name).unwrap();
+            assert_eq!(smooth.knee, KneeVariant::Smooth, "{}", p.name);
+            let mut printed = smooth.clone();
+            printed.knee = KneeVariant::Paper;
+            let (a, b) = (smooth.gait(), printed.gait());
+            assert_eq!(a.params, b.params);
+            assert_eq!(a.startup, b.startup);
+            let differ = (0..20).any(|i| {
+                let t = 2.0 * a.period() + a.period() * i as f64 / 20.0;
+                a.targets(t) != b.targets(t)
+            });
+            assert!(differ, "{}", p.name);
+        }
         for (name, _) in LEARNED {
             let g = preset(name).unwrap();
             assert!(g.provenance.is_some(), "{name} records how it was made");

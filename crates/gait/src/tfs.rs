@@ -353,8 +353,11 @@ mod tests {
     use super::*;
     use crate::preset;
 
+    /// Table 6's CM + PSO set with eq. 2 as printed.
     fn cm() -> Gait {
-        preset("paper:robonova-cm-pso").unwrap().gait()
+        let mut g = preset("paper:robonova-cm-pso").unwrap().gait();
+        g.knee = KneeVariant::Paper;
+        g
     }
 
     fn close(a: &JointTargets, b: &JointTargets, tol: f64) -> bool {

@@ -35,6 +35,7 @@ pub mod plant;
 pub mod randomization;
 pub mod robot;
 pub mod servo;
+pub mod simspark;
 pub mod stand;
 pub mod validate;
 pub mod video;

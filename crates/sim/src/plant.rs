@@ -5,7 +5,7 @@ use crate::episode::{Plant, Sensed, run_episode};
 use crate::experiment::{ExperimentConfig, RunResult, Trajectory};
 use crate::randomization::DrDraw;
 use crate::robot::Robot;
-use crate::servo::{ServoSpec, ServoState};
+use crate::servo::{ServoSpec, ServoState, VelocityMotors};
 use gait::{Gait, JointTargets, NUM_GAIT_JOINTS};
 use mujoco_rs::prelude::*;
 use mujoco_rs::wrappers::mj_model::traits::ModelType;
@@ -57,6 +57,9 @@ pub struct MujocoPlant<'a, M: ModelType> {
     push_duration: f64,
     servo: ServoState,
     delay: Delay,
+    command_delay: Delay,
+    motors: VelocityMotors,
+    drives: Vec<(usize, usize)>,
     ctrl: Vec<f64>,
     weight: f64,
     push_left: usize,
@@ -86,6 +89,9 @@ impl<'a, M: ModelType> MujocoPlant<'a, M> {
             push_duration: cfg.noise.push_duration,
             servo,
             delay: Delay::new(dr.map_or(0, |d| d.latency)),
+            command_delay: Delay::new(robot.spec.command_delay as usize),
+            motors: VelocityMotors::default(),
+            drives: robot.actuated.iter().map(|a| (a.actuator, a.dof)).collect(),
             ctrl: vec![0.0; robot.actuated.len()],
             weight: robot.mass() * 9.81,
             push_left: 0,
@@ -158,10 +164,12 @@ impl<M: ModelType> Plant for MujocoPlant<'_, M> {
                 }
             }
         }
-        let data_ctrl = self.data.ctrl_mut();
-        for (a, c) in robot.actuated.iter().zip(&self.ctrl) {
-            data_ctrl[a.actuator] = *c;
-        }
+        let acting = self.command_delay.push(&self.ctrl);
+        let motor_force = match robot.spec.servo {
+            ServoSpec::VelocityLoop { max_force, .. } => max_force,
+            _ => None,
+        };
+
         // Random pushes while walking.
         if walking
             && self.push_left == 0
@@ -182,11 +190,19 @@ impl<M: ModelType> Plant for MujocoPlant<'_, M> {
                 xfrc[..3].copy_from_slice(&[0.0; 3]);
             }
         }
+        self.motors.drive(
+            self.data,
+            &self.drives,
+            acting,
+            motor_force,
+            robot.control_steps,
+        );
         if let Some(log) = ctrl_log {
-            log.push(self.data.ctrl().to_vec());
-        }
-        for _ in 0..robot.control_steps {
-            self.data.step();
+            log.push(match motor_force {
+                // The commanded velocities: the motors' torques change at every physics step.
+                Some(_) => acting.to_vec(),
+                None => self.data.ctrl().to_vec(),
+            });
         }
         let diverged = self.data.warning()[BAD_QACC].number > self.warnings_before
             || self.data.qpos().iter().any(|v| !v.is_finite());

@@ -326,9 +326,25 @@ pub struct EvaluateConfig {
     /// Override the start-up ramp (steps).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub ramp_steps: Option<f64>,
+    /// Play this knee equation instead of the walk's own.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub knee: Option<gait::KneeVariant>,
     /// Play a walk outside the robot's search space without a warning.
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub allow_out_of_bounds: bool,
+}
+
+impl EvaluateConfig {
+    /// The walk's adjustments.
+    pub fn adjustments(&self) -> crate::walks::Adjustments {
+        crate::walks::Adjustments {
+            scale: self.scale,
+            period: self.period,
+            ramp_steps: self.ramp_steps,
+            knee: self.knee,
+            allow_out_of_bounds: self.allow_out_of_bounds,
+        }
+    }
 }
 
 impl Default for EvaluateConfig {
@@ -343,6 +359,7 @@ impl Default for EvaluateConfig {
             scale: None,
             period: None,
             ramp_steps: None,
+            knee: None,
             allow_out_of_bounds: false,
         }
     }

@@ -28,15 +28,7 @@ pub fn evaluate(config: &EvaluateConfig) -> Result<Trials> {
     crate::limits::threads("--threads", config.threads)?;
     let robot = Arc::new(load_robot(&config.robot)?);
     let mut warnings = Vec::new();
-    let gait = prepare_walk(
-        &robot,
-        &config.gait,
-        config.scale,
-        config.period,
-        config.ramp_steps,
-        config.allow_out_of_bounds,
-        &mut warnings,
-    )?;
+    let gait = prepare_walk(&robot, &config.gait, &config.adjustments(), &mut warnings)?;
     let ev = Evaluator::new(robot.clone(), config.protocol.resolve()?, config.threads);
     let draws = draw_columns(&ev, config.seed, config.trials);
     let results = ev.trials(&gait, config.trials, config.seed, 0);

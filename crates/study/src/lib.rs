@@ -1,6 +1,7 @@
 //! The tfswalk study as a library: what an optimization and an evaluation *are*, independent of
 //! the command line, Python or a cluster that drive them.
 //!
+//! * [`calibrate`] — a robot replayed against the real SimSpark's logs (`data/simspark/`).
 //! * [`config`] — [`OptimizeConfig`] and [`EvaluateConfig`], serde values with unknown fields
 //!   refused and errors naming the bad field's path.
 //! * [`protocol`] — the experiment protocol (a file, randomization, pushes).
@@ -35,6 +36,7 @@
 //! println!("best fitness {} in {}", outcome.best_fitness, outcome.best_gait_file.display());
 //! ```
 
+pub mod calibrate;
 pub mod config;
 pub mod evaluate;
 pub mod export;

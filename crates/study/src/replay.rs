@@ -54,6 +54,9 @@ pub struct ReplayConfig {
     /// Override the start-up ramp (steps).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub ramp_steps: Option<f64>,
+    /// Play this knee equation instead of the walks' own.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub knee: Option<gait::KneeVariant>,
     /// Play a walk outside the robot's search space without a warning.
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub allow_out_of_bounds: bool,
@@ -75,8 +78,22 @@ impl Default for ReplayConfig {
             scale: None,
             period: None,
             ramp_steps: None,
+            knee: None,
             allow_out_of_bounds: false,
             lane_spacing: None,
+        }
+    }
+}
+
+impl ReplayConfig {
+    /// The walks' adjustments.
+    pub fn adjustments(&self) -> crate::walks::Adjustments {
+        crate::walks::Adjustments {
+            scale: self.scale,
+            period: self.period,
+            ramp_steps: self.ramp_steps,
+            knee: self.knee,
+            allow_out_of_bounds: self.allow_out_of_bounds,
         }
     }
 }
@@ -157,17 +174,7 @@ pub fn replay(config: &ReplayConfig) -> Result<Replay> {
     let gaits = config
         .gaits
         .iter()
-        .map(|g| {
-            prepare_walk(
-                &robot,
-                g,
-                config.scale,
-                config.period,
-                config.ramp_steps,
-                config.allow_out_of_bounds,
-                &mut warnings,
-            )
-        })
+        .map(|g| prepare_walk(&robot, g, &config.adjustments(), &mut warnings))
         .collect::<Result<Vec<_>>>()?;
     let walks: Vec<(String, Gait)> = config.gaits.iter().cloned().zip(gaits).collect();
     let mut r = film(

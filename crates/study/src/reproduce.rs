@@ -35,6 +35,12 @@ pub struct ReproduceConfig {
     pub seed: u64,
     /// Worker threads (0 = one per core).
     pub threads: usize,
+    /// Seeds per cell: each optimization (and its evaluation) runs with seeds `seed`,
+    /// `seed + 1`, …; tables and claims then use the medians, with the spread beside them.
+    /// 0 or 1: one seed, the run directories named as before.
+    pub seeds: usize,
+    /// Only these robots' rows (`robonova`, `nao`); empty: all of them.
+    pub robots: Vec<String>,
 }
 
 /// What the study wrote.
@@ -129,6 +135,59 @@ const STUDIES: [Study; 8] = [
     },
 ];
 
+/// One cell of the study over its seeds: the outcome of the seed with the median D (its walk and
+/// convergence stand for the cell), and every seed's outcome.
+struct Cell {
+    median: Outcome,
+    seeds: Vec<Outcome>,
+}
+
+/// The median of some numbers (the lower middle one of an even count, so it is one of them).
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[(v.len() - 1) / 2]
+}
+
+impl Cell {
+    fn of(seeds: Vec<Outcome>) -> Cell {
+        let d = median(seeds.iter().map(|o| o.best_d).collect());
+        let pick = seeds.iter().position(|o| o.best_d == d).unwrap_or(0);
+        let m = &seeds[pick];
+        let stat = |f: fn(&TrialStats) -> f64| median(seeds.iter().map(|o| f(&o.stats)).collect());
+        let median = Outcome {
+            best_d: d,
+            evals_to_best: median(seeds.iter().map(|o| o.evals_to_best as f64).collect()) as usize,
+            evals: m.evals,
+            stats: TrialStats {
+                x_mean: stat(|s| s.x_mean),
+                x_sd: stat(|s| s.x_sd),
+                y_abs_mean: stat(|s| s.y_abs_mean),
+                y_abs_sd: stat(|s| s.y_abs_sd),
+                time_mean: stat(|s| s.time_mean),
+                time_sd: stat(|s| s.time_sd),
+                falls: stat(|s| s.falls as f64) as usize,
+                fitness_mean: stat(|s| s.fitness_mean),
+                ..m.stats.clone()
+            },
+            best: m.best.clone(),
+            history: m.history.clone(),
+        };
+        Cell { median, seeds }
+    }
+
+    /// "median [min–max]" of a figure over the seeds (just the number for one seed).
+    fn spread(&self, f: impl Fn(&Outcome) -> f64, digits: usize) -> String {
+        let v: Vec<f64> = self.seeds.iter().map(&f).collect();
+        let m = f(&self.median);
+        if v.len() < 2 {
+            return format!("{m:.digits$}");
+        }
+        let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        format!("{m:.digits$} [{lo:.digits$}–{hi:.digits$}]")
+    }
+}
+
 /// What one study produced.
 struct Outcome {
     best_d: f64,
@@ -139,16 +198,22 @@ struct Outcome {
     history: Vec<(usize, f64)>,
 }
 
+#[allow(clippy::too_many_arguments)]
 fn run_study(
     s: &Study,
     a: &ReproduceConfig,
+    seed: u64,
     observers: &mut ObserverFactory<'_>,
     dir: &Path,
     evals: usize,
     runs: usize,
     trials: usize,
 ) -> Result<Outcome> {
-    let run_dir = dir.join(format!("{}-{}-{}", s.robot, s.model.name(), s.algo.name()));
+    let mut name = format!("{}-{}-{}", s.robot, s.model.name(), s.algo.name());
+    if a.seeds > 1 {
+        name += &format!("-s{seed}");
+    }
+    let run_dir = dir.join(name);
     let summary = run_dir.join("summary.json");
     let done = std::fs::read_to_string(&summary)
         .ok()
@@ -162,11 +227,15 @@ fn run_study(
         let robot = crate::walks::load_robot(s.robot)?;
         let config = OptimizeConfig {
             robot: s.robot.into(),
-            walk: gait::WalkTemplate::paper(s.model),
+            // The knee the paper's presets play (the reading that walks in SimSpark).
+            walk: gait::WalkTemplate {
+                knee: gait::PAPER_PRESET_KNEE,
+                ..gait::WalkTemplate::paper(s.model)
+            },
             optimizer: crate::run::optimizer_for(s.algo, &robot),
             evals,
             runs,
-            seed: a.seed,
+            seed,
             threads: a.threads,
             out: Some(run_dir.clone()),
             report_trials: trials,
@@ -194,7 +263,7 @@ fn run_study(
         write_report(&ReportConfig {
             dir: run_dir.clone(),
             trials,
-            seed: a.seed,
+            seed,
             threads: a.threads,
         })?;
     }
@@ -237,10 +306,39 @@ pub fn reproduce(a: &ReproduceConfig, observers: &mut ObserverFactory<'_>) -> Re
     });
     std::fs::create_dir_all(&dir)
         .with_context(|| format!("cannot create output directory {}", dir.display()))?;
+    anyhow::ensure!(
+        a.seeds <= 100,
+        "--seeds = {}: must be a number of seeds in [1, 100]",
+        a.seeds
+    );
+    for r in &a.robots {
+        anyhow::ensure!(
+            STUDIES.iter().any(|s| s.robot == r),
+            "--robot {r}: the study has robonova and nao rows"
+        );
+    }
+    let studies: Vec<&Study> = STUDIES
+        .iter()
+        .filter(|s| a.robots.is_empty() || a.robots.iter().any(|r| r == s.robot))
+        .collect();
+    let n = a.seeds.max(1);
     let mut out = Vec::new();
-    for s in &STUDIES {
+    for s in &studies {
         let e = if s.robot == "nao" { nao_evals } else { evals };
-        out.push(run_study(s, a, observers, &dir, e, runs, trials)?);
+        let mut cell = Vec::new();
+        for k in 0..n as u64 {
+            cell.push(run_study(
+                s,
+                a,
+                a.seed + k,
+                observers,
+                &dir,
+                e,
+                runs,
+                trials,
+            )?);
+        }
+        out.push(Cell::of(cell));
     }
     // Convergence plots, one per robot and algorithm (the paper's Figs. 5 and 6).
     let mut figures = Vec::new();
@@ -249,12 +347,15 @@ pub fn reproduce(a: &ReproduceConfig, observers: &mut ObserverFactory<'_>) -> Re
         ("robonova", Algo::Pso),
         ("nao", Algo::Pso),
     ] {
-        let lines: Vec<(String, Vec<(usize, f64)>)> = STUDIES
+        let lines: Vec<(String, Vec<(usize, f64)>)> = studies
             .iter()
             .zip(&out)
             .filter(|(s, _)| s.robot == robot && s.algo == algo)
-            .map(|(s, o)| (s.model.name().to_uppercase(), o.history.clone()))
+            .map(|(s, o)| (s.model.name().to_uppercase(), o.median.history.clone()))
             .collect();
+        if lines.is_empty() {
+            continue;
+        }
         let name = format!("convergence-{robot}-{}", algo.name());
         convergence_chart(
             &format!(
@@ -267,7 +368,7 @@ pub fn reproduce(a: &ReproduceConfig, observers: &mut ObserverFactory<'_>) -> Re
         figures.push(name);
     }
     let md = markdown(
-        a, &dir, evals, runs, trials, nao_evals, &out, &figures, &dir,
+        a, &dir, evals, runs, trials, nao_evals, &studies, &out, &figures, &dir,
     )?;
     write_atomic(&dir.join("reproduction.md"), &md)?;
     let mut written = Reproduction {
@@ -293,7 +394,7 @@ pub fn reproduce(a: &ReproduceConfig, observers: &mut ObserverFactory<'_>) -> Re
         }
         let rel = PathBuf::from(fig_dir.file_name().unwrap_or_default());
         let md = markdown(
-            a, &dir, evals, runs, trials, nao_evals, &out, &figures, &rel,
+            a, &dir, evals, runs, trials, nao_evals, &studies, &out, &figures, &rel,
         )?;
         write_atomic(&doc, &md)?;
         written.doc = Some((doc, fig_dir));
@@ -309,55 +410,78 @@ fn markdown(
     runs: usize,
     trials: usize,
     nao_evals: usize,
-    out: &[Outcome],
+    studies: &[&Study],
+    out: &[Cell],
     figures: &[String],
     fig_dir: &Path,
 ) -> Result<String> {
+    let n = a.seeds.max(1);
     let mut md = format!(
         "# Reproduction of Máximo, Colombini & Ribeiro (2017) on tfswalk's models\n\n\
-         Command: `tfswalk reproduce{}{}` (seed {}, commit {}). Robonova-I: {evals} evaluations of {runs} \
+         Command: `tfswalk reproduce{}{}{}{}` (seed {}{}, commit {}). Robonova-I: {evals} evaluations of {runs} \
          run(s) per optimization; Nao: {nao_evals} evaluations; every best walk then evaluated over \
-         {trials} independent noisy 20 s trials (the Table 11 protocol). Output: `{}`.\n\n",
+         {trials} independent noisy 20 s trials (the Table 11 protocol); the walks play the smooth \
+         knee, as the paper's presets do (docs/models.md). Output: `{}`.\n\n",
         if a.quick { " --quick" } else { "" },
         a.out
             .as_ref()
             .map(|o| format!(" --out {}", o.display()))
             .unwrap_or_default(),
+        if n > 1 {
+            format!(" --seeds {n}")
+        } else {
+            String::new()
+        },
+        a.robots
+            .iter()
+            .map(|r| format!(" --robot {r}"))
+            .collect::<String>(),
         a.seed,
+        if n > 1 {
+            format!(
+                " to {}: each cell's figures are the median over the {n} seeds, [min–max] beside \
+                 it; its walk and convergence curve are those of the seed with the median D",
+                a.seed + n as u64 - 1
+            )
+        } else {
+            String::new()
+        },
         crate::commit(),
         dir.display()
     );
-    md += "## Table 5 — best walk performance D (Robonova-I)\n\n";
-    let rows: Vec<Vec<String>> = STUDIES
-        .iter()
-        .zip(out)
+    let cells = || studies.iter().copied().zip(out);
+    let rows: Vec<Vec<String>> = cells()
         .filter_map(|(s, o)| {
             let (pd, pe) = s.paper_d?;
             Some(vec![
                 s.algo.name().to_uppercase(),
                 s.model.name().to_uppercase(),
-                format!("{:.2}", o.best_d),
-                format!("{}/{}", o.evals_to_best, o.evals),
+                o.spread(|x| x.best_d, 2),
+                format!(
+                    "{}/{}",
+                    o.spread(|x| x.evals_to_best as f64, 0),
+                    o.median.evals
+                ),
                 format!("{pd}"),
                 format!("{pe}"),
             ])
         })
         .collect();
-    md += &markdown_table(
-        &[
-            "algorithm",
-            "model",
-            "D (ours)",
-            "evaluations to best / total (ours)",
-            "D (paper)",
-            "evaluations (paper)",
-        ],
-        &rows,
-    );
-    md += "\n## Table 6 — best parameters, Robonova-I (ours, then the paper's)\n\n";
-    let ours: Vec<(String, GaitFile)> = STUDIES
-        .iter()
-        .zip(out)
+    if !rows.is_empty() {
+        md += "## Table 5 — best walk performance D (Robonova-I)\n\n";
+        md += &markdown_table(
+            &[
+                "algorithm",
+                "model",
+                "D (ours)",
+                "evaluations to best / total (ours)",
+                "D (paper)",
+                "evaluations (paper)",
+            ],
+            &rows,
+        );
+    }
+    let ours: Vec<(String, GaitFile)> = cells()
         .filter(|(s, _)| s.robot == "robonova")
         .map(|(s, o)| {
             (
@@ -366,52 +490,75 @@ fn markdown(
                     s.model.name().to_uppercase(),
                     s.algo.name().to_uppercase()
                 ),
-                o.best.clone(),
+                o.median.best.clone(),
             )
         })
         .collect();
-    md += &table6(&ours);
-    let paper: Vec<(String, GaitFile)> = STUDIES
-        .iter()
-        .filter(|s| s.robot == "robonova")
-        .filter_map(|s| {
-            Some((
-                format!(
-                    "paper {}+{}",
-                    s.model.name().to_uppercase(),
-                    s.algo.name().to_uppercase()
-                ),
-                gait::preset(s.paper_preset)?,
-            ))
-        })
-        .collect();
-    md += "\n";
-    md += &table6(&paper);
-    md += "\n## Table 10 — best parameters, Nao (ours, then the paper's)\n\n";
-    let nao: Vec<(String, GaitFile)> = STUDIES
-        .iter()
-        .zip(out)
+    if !ours.is_empty() {
+        md += "\n## Table 6 — best parameters, Robonova-I (ours, then the paper's)\n\n";
+        md += &table6(&ours);
+        let paper: Vec<(String, GaitFile)> = cells()
+            .filter(|(s, _)| s.robot == "robonova")
+            .filter_map(|(s, _)| {
+                Some((
+                    format!(
+                        "paper {}+{}",
+                        s.model.name().to_uppercase(),
+                        s.algo.name().to_uppercase()
+                    ),
+                    gait::preset(s.paper_preset)?,
+                ))
+            })
+            .collect();
+        md += "\n";
+        md += &table6(&paper);
+    }
+    let nao: Vec<(String, GaitFile)> = cells()
         .filter(|(s, _)| s.robot == "nao")
         .flat_map(|(s, o)| {
             let m = s.model.name().to_uppercase();
-            [(format!("{m} (ours)"), o.best.clone())]
+            [(format!("{m} (ours)"), o.median.best.clone())]
                 .into_iter()
                 .chain(gait::preset(s.paper_preset).map(|p| (format!("{m} (paper)"), p)))
         })
         .collect();
-    md += &table6(&nao);
+    if !nao.is_empty() {
+        md += "\n## Table 10 — best parameters, Nao (ours, then the paper's)\n\n";
+        md += &table6(&nao);
+    }
     md += &format!("\n## Table 11 — {trials} trials of 20 s of each best walk\n\n");
     let mut rows = Vec::new();
-    for (s, o) in STUDIES.iter().zip(out) {
-        rows.push(table11_row(
-            &format!(
-                "{} {}+{} (ours)",
-                s.robot,
-                s.model.name().to_uppercase(),
-                s.algo.name().to_uppercase()
-            ),
-            &o.stats,
-        ));
+    for (s, o) in cells() {
+        let name = format!(
+            "{} {}+{}",
+            s.robot,
+            s.model.name().to_uppercase(),
+            s.algo.name().to_uppercase()
+        );
+        if o.seeds.len() > 1 {
+            for (k, seed) in o.seeds.iter().enumerate() {
+                rows.push(table11_row(
+                    &format!("{name} (ours, seed {})", a.seed + k as u64),
+                    &seed.stats,
+                ));
+            }
+            rows.push(vec![
+                format!("**{name} (ours, median of {})**", o.seeds.len()),
+                o.spread(|x| x.stats.x_mean, 2),
+                String::new(),
+                o.spread(|x| x.stats.y_abs_mean, 2),
+                String::new(),
+                o.spread(|x| x.stats.time_mean, 2),
+                String::new(),
+                format!(
+                    "{}/{}",
+                    o.spread(|x| x.stats.falls as f64, 0),
+                    o.median.stats.trials
+                ),
+            ]);
+        } else {
+            rows.push(table11_row(&format!("{name} (ours)"), &o.median.stats));
+        }
         if let Some((x, y, falls)) = s.paper_trials {
             rows.push(vec![
                 format!("{} {} (paper)", s.robot, s.model.name().to_uppercase()),
@@ -426,67 +573,76 @@ fn markdown(
         }
     }
     md += &markdown_table(&TABLE11, &rows);
-    // The qualitative claims.
+    // The qualitative claims, on the medians.
     let d = |robot: &str, algo: Algo, model: Model| {
-        STUDIES
-            .iter()
-            .zip(out)
+        cells()
             .find(|(s, _)| s.robot == robot && s.algo == algo && s.model == model)
             .map(|(_, o)| o)
-            .expect("every combination is in the study")
     };
     md += "\n## The paper's qualitative claims, checked here\n\n";
-    // D of model `better` against `worse` on the Robonova-I, for GA and PSO.
-    let pair = |better: Model, worse: Model| {
-        [Algo::Ga, Algo::Pso].map(|al| {
-            (
-                d("robonova", al, better).best_d,
-                d("robonova", al, worse).best_d,
+    let robonova = |algo, model| d("robonova", algo, model);
+    let have_robonova = [Algo::Ga, Algo::Pso].iter().all(|&al| {
+        [Model::Sm, Model::Am, Model::Cm]
+            .iter()
+            .all(|&m| robonova(al, m).is_some())
+    });
+    if have_robonova {
+        let cell = |al, m| robonova(al, m).expect("checked above");
+        // D of model `better` against `worse` on the Robonova-I, for GA and PSO.
+        let pair = |better: Model, worse: Model| {
+            [Algo::Ga, Algo::Pso].map(|al| (cell(al, better), cell(al, worse)))
+        };
+        let line = |claim: &str, p: [(&Cell, &Cell); 2], holds: bool, remark: &str| {
+            let dd = |c: &Cell| c.spread(|x| x.best_d, 2);
+            format!(
+                "- {claim}: GA {} vs {}, PSO {} vs {} — {}{remark}.\n",
+                dd(p[0].0),
+                dd(p[0].1),
+                dd(p[1].0),
+                dd(p[1].1),
+                verdict(holds)
             )
-        })
-    };
-    let line = |claim: &str, p: [(f64, f64); 2], holds: bool, remark: &str| {
-        format!(
-            "- {claim}: GA {:.2} vs {:.2}, PSO {:.2} vs {:.2} — {}{remark}.\n",
-            p[0].0,
-            p[0].1,
-            p[1].0,
-            p[1].1,
-            verdict(holds)
-        )
-    };
-    let arm = pair(Model::Am, Model::Sm);
-    md += &line(
-        "*Arm swing improves the walk* (D of AM > SM, Robonova-I)",
-        arm,
-        arm.iter().all(|(am, sm)| am > sm),
-        "",
-    );
-    let sway = pair(Model::Cm, Model::Am);
-    md += &line(
-        "*Coronal sway improves it further* (D of CM > AM)",
-        sway,
-        sway.iter().any(|(cm, am)| cm > am),
-        " (the paper itself saw it only with PSO)",
-    );
-    let conv = [Algo::Ga, Algo::Pso]
-        .map(|al| [Model::Sm, Model::Am, Model::Cm].map(|m| d("robonova", al, m).evals_to_best));
-    md += &format!(
-        "- *More parameters converge slower* (evaluations to the best, SM ≤ AM ≤ CM): GA {:?}, PSO {:?} — {}.\n",
-        conv[0],
-        conv[1],
-        verdict(conv.iter().all(|c| c[0] <= c[1] && c[1] <= c[2]))
-    );
-    let (ycm, ysm) = (
-        d("nao", Algo::Pso, Model::Cm).stats.y_abs_mean,
-        d("nao", Algo::Pso, Model::Sm).stats.y_abs_mean,
-    );
-    md += &format!(
-        "- *CM deviates sideways less than SM* (Nao, mean |y| over the trials; the paper: −40%): CM {ycm:.2} m vs SM {ysm:.2} m — {}.\n",
-        verdict(ycm < ysm)
-    );
-    md += "\nEach verdict is read off the numbers above and nothing else; a walk that barely moves \
-           (x well under a metre) deviates little sideways for that reason alone.\n";
+        };
+        let arm = pair(Model::Am, Model::Sm);
+        md += &line(
+            "*Arm swing improves the walk* (D of AM > SM, Robonova-I)",
+            arm,
+            arm.iter()
+                .all(|(am, sm)| am.median.best_d > sm.median.best_d),
+            "",
+        );
+        let sway = pair(Model::Cm, Model::Am);
+        md += &line(
+            "*Coronal sway improves it further* (D of CM > AM)",
+            sway,
+            sway.iter()
+                .any(|(cm, am)| cm.median.best_d > am.median.best_d),
+            " (the paper itself saw it only with PSO)",
+        );
+        let conv = [Algo::Ga, Algo::Pso]
+            .map(|al| [Model::Sm, Model::Am, Model::Cm].map(|m| cell(al, m).median.evals_to_best));
+        md += &format!(
+            "- *More parameters converge slower* (evaluations to the best, SM ≤ AM ≤ CM): GA {:?}, PSO {:?} — {}.\n",
+            conv[0],
+            conv[1],
+            verdict(conv.iter().all(|c| c[0] <= c[1] && c[1] <= c[2]))
+        );
+    }
+    if let (Some(cm), Some(sm)) = (
+        d("nao", Algo::Pso, Model::Cm),
+        d("nao", Algo::Pso, Model::Sm),
+    ) {
+        let y = |c: &Cell| c.spread(|x| x.stats.y_abs_mean, 2);
+        md += &format!(
+            "- *CM deviates sideways less than SM* (Nao, mean |y| over the trials; the paper: −40%): CM {} m vs SM {} m — {}.\n",
+            y(cm),
+            y(sm),
+            verdict(cm.median.stats.y_abs_mean < sm.median.stats.y_abs_mean)
+        );
+    }
+    md += "\nEach verdict is read off the numbers above (the medians, when there are several seeds) \
+           and nothing else; a walk that barely moves (x well under a metre) deviates little \
+           sideways for that reason alone.\n";
     md += "\n## Figures\n\n";
     for f in figures {
         md += &format!("![{f}]({}/{f}.png)\n", fig_dir.display());

@@ -66,22 +66,35 @@ pub fn apply_transfer(
     Ok(())
 }
 
-/// The walk `arg` (a preset or a gait file) ready to play on `robot`: loaded, with the transfer
+/// How a walk is adjusted before it is played (`evaluate` and `replay`'s `--scale`, `--period`,
+/// `--ramp-steps`, `--knee`, `--allow-out-of-bounds`).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Adjustments {
+    /// Multiply every amplitude.
+    pub scale: Option<f64>,
+    /// Override the period T (s).
+    pub period: Option<f64>,
+    /// Override the start-up ramp (steps).
+    pub ramp_steps: Option<f64>,
+    /// Play this knee equation instead of the walk's own.
+    pub knee: Option<gait::KneeVariant>,
+    /// No warning for a walk outside the robot's search space.
+    pub allow_out_of_bounds: bool,
+}
+
+/// The walk `arg` (a preset or a gait file) ready to play on `robot`: loaded, with the
 /// adjustments applied. A walk outside the robot's search space adds a warning to `warnings`
 /// unless `allow_out_of_bounds` (the shipped presets are exempt: their provenance names the space
 /// they were found in). Shared by `evaluate` and `replay`, so both play the same walk.
 pub fn prepare_walk(
     robot: &Robot,
     arg: &str,
-    scale: Option<f64>,
-    period: Option<f64>,
-    ramp_steps: Option<f64>,
-    allow_out_of_bounds: bool,
+    adjust: &Adjustments,
     warnings: &mut Vec<String>,
 ) -> Result<Gait> {
     let mut file = load_gait(arg)?;
     let outside = robot.space.outside(file.model, &file.params);
-    if !outside.is_empty() && !allow_out_of_bounds && gait::preset(arg).is_none() {
+    if !outside.is_empty() && !adjust.allow_out_of_bounds && gait::preset(arg).is_none() {
         warnings.push(format!(
             "{arg} lies outside {}'s search space ({}): {} (--allow-out-of-bounds silences this)",
             robot.name(),
@@ -89,7 +102,10 @@ pub fn prepare_walk(
             outside.join(", ")
         ));
     }
-    apply_transfer(&mut file, scale, period, ramp_steps)?;
+    apply_transfer(&mut file, adjust.scale, adjust.period, adjust.ramp_steps)?;
+    if let Some(k) = adjust.knee {
+        file.knee = k;
+    }
     Ok(file.gait())
 }
 

@@ -19,7 +19,8 @@ fn read(p: &Path) -> String {
     std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }
 
-/// `tfswalk evaluate --robot R --gait learned:R --trials 4 --seed 1 --json` before the move, and
+/// `tfswalk evaluate --robot R --gait learned:R --trials 4 --seed 1 --json` before the move (the
+/// Nao's since its SimSpark calibration of 2026-12-16), and
 /// the Robonova-I's walk at 60 % under randomization (`--seed 2 --scale 0.6 --randomize`).
 const PINNED: [(&str, &str); 5] = [
     (
@@ -28,7 +29,7 @@ const PINNED: [(&str, &str); 5] = [
     ),
     (
         "nao",
-        r#"{"trials":4,"x_mean":13.649721180251676,"x_sd":0.23072665068629217,"y_abs_mean":0.8215364962074616,"y_abs_sd":0.17269569676747282,"time_mean":20.0,"time_sd":0.0,"falls":0,"fitness_mean":14.828184684044215}"#,
+        r#"{"trials":4,"x_mean":8.749229983091096,"x_sd":0.034367637314135134,"y_abs_mean":0.2756058683845664,"y_abs_sd":0.19446919502683813,"time_mean":20.0,"time_sd":0.0,"falls":0,"fitness_mean":10.473624114706528}"#,
     ),
     (
         "t1",

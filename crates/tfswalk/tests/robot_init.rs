@@ -306,3 +306,34 @@ fn check_catches_a_wrong_sign_spawn_height_and_fall_rule() {
         "{out}"
     );
 }
+
+#[test]
+fn robot_calibrate_replays_the_shipped_simspark_logs() {
+    let plots = tmp("calibrate");
+    let out = ok(&[
+        "robot",
+        "calibrate",
+        repo("data/simspark").to_str().unwrap(),
+        "--plots",
+        plots.to_str().unwrap(),
+        "--json",
+    ]);
+    let rows: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let rows = rows.as_array().unwrap();
+    // 14 logs (12 step responses, 2 walks), each played in both modes.
+    assert_eq!(rows.len(), 28, "{out}");
+    for r in rows {
+        if r["kind"] == "step airborne" && r["mode"] == "loop" {
+            assert!(r["joint_rms"].as_f64().unwrap() < 0.02, "{r}");
+        }
+    }
+    assert!(plots.join("walk_cm_smooth_K12.png").is_file());
+    assert!(plots.join("step_standing_K25_left_knee.svg").is_file());
+    // A file that is not a log: one line naming it.
+    let bad = plots.join("step_bad.csv");
+    std::fs::write(&bad, "cycle,t_sim\n1,2\n").unwrap();
+    let o = tfswalk(&["robot", "calibrate", bad.to_str().unwrap()]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("step_bad.csv: no column"), "{err}");
+}

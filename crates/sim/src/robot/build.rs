@@ -154,6 +154,16 @@ impl Robot {
         let jnt_range = model.jnt_range();
         let limited = model.jnt_limited();
         spec.servo.check().map_err(|m| invalid("servo", m))?;
+        if spec.command_delay > super::spec::MAX_COMMAND_DELAY {
+            return Err(invalid(
+                "command_delay",
+                format!(
+                    "= {}: must be a whole number of control periods in [0, {}]",
+                    spec.command_delay,
+                    super::spec::MAX_COMMAND_DELAY
+                ),
+            ));
+        }
         let (pos_suffix, vel_suffix) = match &spec.servo {
             ServoSpec::Pd {
                 position_suffix,

@@ -75,6 +75,9 @@ pub enum SpaceSpec {
     Bounds(BTreeMap<String, [f64; 2]>),
 }
 
+/// The largest `command_delay` a robot description may give (control periods).
+pub const MAX_COMMAND_DELAY: u32 = 10;
+
 /// The robot description file (TOML), as written.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -96,6 +99,12 @@ pub struct RobotSpec {
     pub spawn_height: f64,
     /// Actuation model.
     pub servo: ServoSpec,
+    /// Control periods between the perception a command answers and the period it acts in: 0 =
+    /// the command computed from the state at the start of a period drives that period; 1 = it
+    /// drives the next one (SimSpark applies every velocity command one full cycle late; so does
+    /// the league server's default loop). At most [`MAX_COMMAND_DELAY`].
+    #[serde(default)]
+    pub command_delay: u32,
     /// Fall rule.
     pub fall: FallRule,
     /// Gait joint name → model joint.

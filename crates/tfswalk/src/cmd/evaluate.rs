@@ -44,6 +44,10 @@ pub struct WalkArgs {
     /// from 0 (default: the gait file's "startup", else the paper's 3).
     #[arg(long, value_name = "STEPS")]
     pub ramp_steps: Option<f64>,
+    /// Play this knee equation instead of the walk's own: paper (eq. 2 as printed) or smooth (the
+    /// reading the paper's presets play, which reproduces the paper in SimSpark).
+    #[arg(long)]
+    pub knee: Option<gait::KneeVariant>,
     /// Play a walk outside the robot's search space without the warning on stderr.
     #[arg(long)]
     pub allow_out_of_bounds: bool,
@@ -76,6 +80,7 @@ impl EvaluateArgs {
             scale: self.adjust.scale,
             period: self.adjust.period,
             ramp_steps: self.adjust.ramp_steps,
+            knee: self.adjust.knee,
             allow_out_of_bounds: self.adjust.allow_out_of_bounds,
         }
     }

@@ -124,6 +124,7 @@ impl ReplayArgs {
             scale: self.adjust.scale,
             period: self.adjust.period,
             ramp_steps: self.adjust.ramp_steps,
+            knee: self.adjust.knee,
             allow_out_of_bounds: self.adjust.allow_out_of_bounds,
             lane_spacing: self.lane_spacing,
         }

@@ -27,6 +27,14 @@ pub struct ReproduceArgs {
     /// Worker threads (0 = one per core).
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
+    /// Seeds per cell: every optimization and evaluation runs with seeds --seed, --seed + 1, …;
+    /// the tables and the verdicts on the paper's claims then use the medians, with the spread
+    /// [min–max] beside them.
+    #[arg(long, default_value_t = 1)]
+    pub seeds: usize,
+    /// Only this robot's rows (robonova or nao; repeatable). Default: all.
+    #[arg(long)]
+    pub robot: Vec<String>,
 }
 
 /// Runs `tfswalk reproduce`.
@@ -37,6 +45,8 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
         doc: a.doc,
         seed: a.seed,
         threads: a.threads,
+        seeds: a.seeds,
+        robots: a.robot,
     };
     let r = reproduce(&config, &mut |c| {
         vec![Box::new(super::optimize::progress(c))]

@@ -112,6 +112,33 @@ pub enum RobotCmd {
     /// Verify a robot description by kinematics and simulation: joint signs, the ankle rule, the
     /// spawn height, standing in the rest pose and a crouch, the fall rule, the control period.
     Check(CheckArgs),
+    /// Replay the real SimSpark's per-cycle logs (data/simspark/: step responses standing and
+    /// airborne, walks) on a robot and compare: joint-angle RMS error, the step responses'
+    /// overshoot and settling, the walk's torso path and height, falls. Each log is played twice:
+    /// `loop` (the robot's velocity loop on the logged targets, with its command delay) and `open`
+    /// (the logged velocities as sent).
+    Calibrate(CalibrateArgs),
+}
+
+/// `tfswalk robot calibrate` flags.
+#[derive(Args)]
+pub struct CalibrateArgs {
+    /// Log files, or folders whose walk_*.csv and step_*.csv files to replay.
+    #[arg(default_value = "data/simspark")]
+    pub logs: Vec<std::path::PathBuf>,
+    /// A velocity-loop robot whose actuators carry SimSpark's effector names.
+    #[arg(long, default_value = "nao")]
+    pub robot: String,
+    /// The loop gain K (1/s) of the `loop` replays (default: each log's own, estimated from its
+    /// commands).
+    #[arg(long)]
+    pub gain: Option<f64>,
+    /// Write one chart per log (PNG and SVG) into this folder.
+    #[arg(long)]
+    pub plots: Option<std::path::PathBuf>,
+    /// Print one JSON array of comparisons.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// `tfswalk robot init` flags.
@@ -145,7 +172,91 @@ pub fn run(c: RobotCmd) -> Result<()> {
             let robot = load_robot(&a.robot)?;
             report_checks(&robot, a.json)
         }
+        RobotCmd::Calibrate(a) => calibrate(a),
     }
+}
+
+fn calibrate(a: CalibrateArgs) -> Result<()> {
+    use sim::simspark::ReplayMode;
+    if let Some(g) = a.gain {
+        anyhow::ensure!(
+            g.is_finite() && g > 0.0 && g <= 1000.0,
+            "--gain = {g}: must be a loop gain in (0, 1000] 1/s"
+        );
+    }
+    let robot = load_robot(&a.robot)?;
+    let files = study::calibrate::log_files(&a.logs)?;
+    if let Some(dir) = &a.plots {
+        std::fs::create_dir_all(dir).with_context(|| format!("{}", dir.display()))?;
+    }
+    let mut all = Vec::new();
+    if !a.json {
+        println!(
+            "{:<38} {:<14} {:<4} {:>5} {:>10} {:>17} {:>17} {:>8} {:>8}  fell",
+            "log",
+            "kind",
+            "mode",
+            "K",
+            "RMS (rad)",
+            "overshoot % S/us",
+            "settle s S/us",
+            "path m",
+            "z m"
+        );
+    }
+    for f in files {
+        let c = study::calibrate::calibrate_log(
+            &robot,
+            &f,
+            &[ReplayMode::Loop, ReplayMode::Open],
+            a.gain,
+        )?;
+        if let Some(dir) = &a.plots {
+            let stem = f
+                .file_stem()
+                .map_or("log".into(), |s| s.to_string_lossy().to_string());
+            c.chart.write(&dir.join(stem))?;
+        }
+        for r in &c.comparisons {
+            if !a.json {
+                let (over, settle) = match r.step {
+                    Some([s, o]) => (
+                        format!("{:.1} / {:.1}", s.overshoot_pct, o.overshoot_pct),
+                        format!("{:.2} / {:.2}", s.settling_s, o.settling_s),
+                    ),
+                    None => ("-".into(), "-".into()),
+                };
+                // In free fall the torso's path is gravity's (and SimSpark's 20 ms integration of
+                // it), not the robot's.
+                let (path, z) = if r.kind == "step airborne" {
+                    ("-".to_string(), "-".to_string())
+                } else {
+                    (format!("{:.3}", r.path_rms), format!("{:.4}", r.height_rms))
+                };
+                println!(
+                    "{:<38} {:<14} {:<4} {:>5.1} {:>10.4} {:>17} {:>17} {:>8} {:>8}  {}",
+                    r.log,
+                    r.kind,
+                    r.mode,
+                    r.gain,
+                    r.joint_rms,
+                    over,
+                    settle,
+                    path,
+                    z,
+                    match r.fell_at {
+                        Some(t) => format!("at {t:.2} s"),
+                        None => "no".into(),
+                    }
+                );
+            }
+        }
+        all.extend(c.comparisons);
+    }
+    if a.json {
+        println!("{}", serde_json::to_string(&all)?);
+    }
+    Ok(())
 }
 
 fn init(a: InitArgs) -> Result<()> {

@@ -1,0 +1,72 @@
+//! The Nao against the real SimSpark's measurements (data/simspark/): its actuation reproduces the
+//! recorded airborne step responses (actuator and delay alone), and the one-cycle command delay
+//! is what makes it do so.
+
+use sim::Robot;
+use sim::simspark::{Log, ReplayMode, compare, replay};
+use std::path::PathBuf;
+
+fn log(name: &str) -> Log {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../data/simspark")
+        .join(name);
+    Log::read(&path).unwrap()
+}
+
+/// The bundled Nao with another `command_delay`.
+fn nao_with_delay(delay: u32) -> Robot {
+    let nao = Robot::load("nao").unwrap();
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../robots/nao/nao.toml");
+    let text = std::fs::read_to_string(&dir).unwrap();
+    assert!(text.contains("command_delay = 1"));
+    let text = text.replace("command_delay = 1", &format!("command_delay = {delay}"));
+    Robot::from_description(&text, nao.model.clone(), &dir.display().to_string()).unwrap()
+}
+
+#[test]
+fn airborne_steps_match_simspark_within_two_hundredths_of_a_radian() {
+    let nao = Robot::load("nao").unwrap();
+    for k in ["K12", "K25"] {
+        for joint in ["left_knee", "left_hip_pitch", "left_ankle_pitch"] {
+            let l = log(&format!("step_airborne_{k}_{joint}.csv"));
+            let r = replay(&nao, &l, ReplayMode::Loop, None).unwrap();
+            let c = compare(&l, &r);
+            assert!(c.joint_rms < 0.02, "{}: RMS {}", c.log, c.joint_rms);
+            let [theirs, ours] = c.step.expect("a step response");
+            // K = 25 overshoots by about 20 % there, K = 12 not at all; so here.
+            assert!(
+                (theirs.overshoot_pct - ours.overshoot_pct).abs() < 5.0,
+                "{}: overshoot SimSpark {} %, ours {} %",
+                c.log,
+                theirs.overshoot_pct,
+                ours.overshoot_pct
+            );
+            let gain: f64 = k[1..].parse().unwrap();
+            assert!((c.gain - gain).abs() < 0.5, "the log's gain {}", c.gain);
+        }
+    }
+}
+
+#[test]
+fn the_command_delay_is_the_measured_one_cycle() {
+    // The logged velocities, played open loop: with one cycle of delay the knee follows SimSpark's;
+    // without it, every move comes a cycle early.
+    let l = log("step_airborne_K12_left_knee.csv");
+    let rms = |delay| {
+        let r = replay(&nao_with_delay(delay), &l, ReplayMode::Open, None).unwrap();
+        compare(&l, &r).joint_rms
+    };
+    let (one, none) = (rms(1), rms(0));
+    assert!(one < 0.01, "delay 1: RMS {one}");
+    assert!(none > 2.0 * one, "delay 0: RMS {none} (delay 1: {one})");
+}
+
+#[test]
+fn a_log_that_does_not_fit_gets_a_clear_error() {
+    let l = log("step_airborne_K12_left_knee.csv");
+    let robonova = Robot::load("robonova").unwrap();
+    let e = replay(&robonova, &l, ReplayMode::Loop, None).unwrap_err();
+    assert!(e.0.contains("velocity_loop servo"), "{e}");
+    let e = Log::parse("cycle,t_sim\n", "x.csv").unwrap_err();
+    assert!(e.0.starts_with("x.csv: no column"), "{e}");
+}
