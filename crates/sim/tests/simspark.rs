@@ -70,3 +70,23 @@ fn a_log_that_does_not_fit_gets_a_clear_error() {
     let e = Log::parse("cycle,t_sim\n", "x.csv").unwrap_err();
     assert!(e.0.starts_with("x.csv: no column"), "{e}");
 }
+
+#[test]
+fn a_bad_command_delay_or_motor_force_is_refused_naming_the_field() {
+    let nao = Robot::load("nao").unwrap();
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../robots/nao/nao.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    for (from, to, field) in [
+        ("command_delay = 1", "command_delay = 11", "command_delay"),
+        ("max_force = 10.0", "max_force = -1.0", "servo"),
+    ] {
+        let bad = text.replace(from, to);
+        let e = Robot::from_description(&bad, nao.model.clone(), "nao.toml")
+            .err()
+            .expect("refused");
+        assert!(
+            e.to_string().starts_with(&format!("nao.toml: {field}")),
+            "{e}"
+        );
+    }
+}
