@@ -107,20 +107,23 @@ fn a_replay_holds_every_frame_and_ends_where_the_evaluator_does() {
 fn walks_side_by_side_and_a_fall_is_shown_up_to_the_fall() {
     let dir = tmp("lanes");
     let html = dir.join("nao.html");
+    // The Table 10 CM set with eq. 2 as printed (the paper presets play the smooth knee).
+    let printed = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../data/simspark/gaits/nao-cm-paper-abpos.json");
     let out = ok(&[
         "replay",
         "learned:nao",
         "--robot",
         "nao",
         "--gait",
-        "paper:nao-cm-pso",
+        printed.to_str().unwrap(),
         "--seconds",
         "4",
         "--out",
         html.to_str().unwrap(),
     ]);
     assert!(
-        out.contains("learned:nao") && out.contains("paper:nao-cm-pso"),
+        out.contains("learned:nao") && out.contains("nao-cm-paper-abpos.json"),
         "{out}"
     );
     let d = doc(&html);
@@ -143,7 +146,7 @@ fn walks_side_by_side_and_a_fall_is_shown_up_to_the_fall() {
     }
     assert!(
         d.lanes.iter().any(|l| l.outcome.fell),
-        "the paper's Nao CM walk falls on our Nao (issue: Nao calibration)"
+        "the paper's Nao CM walk with eq. 2 as printed falls on our Nao, as in SimSpark"
     );
 }
 

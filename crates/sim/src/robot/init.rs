@@ -417,6 +417,8 @@ fn servo_lines(m: &MjModel, found: &[Option<Found>; NUM_GAIT_JOINTS], mass: f64)
     // MuJoCo's <position>: gain kp, bias [0, −kp, −kv]; <velocity>: bias [0, 0, −kv].
     let is_position = |a: usize| gain[a][0] > 0.0 && bias[a][1] == -gain[a][0] && bias[a][2] <= 0.0;
     let is_velocity = |a: usize| bias[a][1] == 0.0 && bias[a][2] < 0.0;
+    // <motor>: gain 1, no bias.
+    let is_motor = |a: usize| gain[a][0] == 1.0 && bias[a].iter().all(|b| *b == 0.0);
     if acts.len() >= 2 * mapped.len() {
         let suffix = |pick: &dyn Fn(usize) -> bool| {
             acts.iter()
@@ -470,6 +472,32 @@ fn servo_lines(m: &MjModel, found: &[Option<Found>; NUM_GAIT_JOINTS], mass: f64)
             "# CHECK: the position loop's gain (1/s) and the joints' top speed (rad/s)".into(),
             "gain = 25.0".into(),
             "max_speed = 6.0".into(),
+        ]
+    } else if acts.iter().all(|&a| is_motor(a)) {
+        // Torque motors: an agent's velocity loop over velocity motors of the motors' force
+        // limit (SimSpark's hinges are such motors, driven this way).
+        let limit = acts
+            .iter()
+            .map(|&a| {
+                m.actuator_ctrlrange()[a][1]
+                    .abs()
+                    .min(m.actuator_ctrlrange()[a][0].abs())
+            })
+            .filter(|f| f.is_finite() && *f > 0.0)
+            .fold(f64::INFINITY, f64::min);
+        vec![
+            "kind = \"velocity_loop\"".into(),
+            "# CHECK: the mapped joints' actuators are torque motors: tfswalk drives them as velocity"
+                .into(),
+            "# motors of max_force N·m (the motors' control range) behind a position loop of gain"
+                .into(),
+            "# 1/s; check the gain, the top speed (rad/s) and the force".into(),
+            "gain = 12.0".into(),
+            "max_speed = 6.0".into(),
+            format!(
+                "max_force = {:.1}",
+                if limit.is_finite() { limit } else { 5.0 * mass }
+            ),
         ]
     } else {
         vec![
