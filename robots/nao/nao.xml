@@ -12,23 +12,27 @@
   * Joints and ranges: ROBOTS.md's joint table in degrees. Pitch axes point to the robot's left (+Y)
     where SimSpark's point right, so pitch ranges are negated and swapped (hip pitch -25..100 becomes
     -100..25, knee -130..1 becomes -1..130, ankle pitch -45..75 becomes -75..45); roll axes point
-    forward in both, so roll ranges keep their signs. The hip yaw-pitch axis is SimSpark's
-    (-0.7071, 0, +-0.7071), i.e. (0, 0.7071, +-0.7071) here. At zero the arms point forward, as in
+    forward in both, so roll ranges keep their signs. The hip yaw-pitch axes are SimSpark's,
+    left (-0.7071, 0, -0.7071) and right (-0.7071, 0, +0.7071), i.e. (0, 0.7071, -+0.7071) here. At zero the arms point forward, as in
     SimSpark; the robot file rests the shoulders at +90 deg (arms down).
   * Actuation: SimSpark's hinges take velocity commands; every 20 ms the agent's position loop (the
-    `velocity_loop` servo in nao.toml) turns a target into a velocity clamped to 6.14 rad/s, and a
-    `velocity` actuator (kv 50, the implicitfast integrator keeps it stable) drives it with the
-    motor force limit of 10 N*m.
-  * Contact: box soles with rubber-like friction 1.0; self-collisions are off (SimSpark's Nao does
-    not collide with itself), the robot collides with the floor only. Head: sphere r 0.065
-    (SimSpark's head geometry; not in ROBOTS.md's table, so marked here as an assumption).
+    `velocity_loop` servo in nao.toml, gain 12 1/s, one cycle of command delay, as measured in
+    SimSpark: data/simspark/) turns a target into a velocity clamped to 6.1395 rad/s, and each hinge
+    is an ODE velocity motor of 10 N*m: torque `motor` actuators here, driven by tfswalk at every
+    physics step with the torque that reaches the commanded velocity (sim::servo::VelocityMotors).
+  * Contact: box soles of friction 2 with torsional friction 0.5 (condim 4) and a soft contact
+    (solref 0.03 s), chosen so the paper's CM walk behaves as it does in SimSpark (docs/models.md:
+    SimSpark's mu = infinity with force-dependent slip has no MuJoCo equivalent); self-collisions
+    are off (SimSpark's Nao does not collide with itself), the robot collides with the floor only.
+    Head: sphere r 0.065 (SimSpark's head geometry; not in ROBOTS.md's table, so marked here as an
+    assumption).
 -->
 
 <mujoco model="nao">
   <compiler angle="radian"/>
   <option timestep="0.002" integrator="implicitfast"/>
   <default>
-    <geom solref="0.004 1" friction="0.8 0.005 0.0001" contype="1" conaffinity="0" rgba="0.85 0.85 0.9 1"/>
+    <geom solref="0.03 1" friction="0.8 0.005 0.0001" contype="1" conaffinity="0" rgba="0.85 0.85 0.9 1"/>
     <joint damping="0.05" armature="0.005" frictionloss="0.01"/>
     <motor ctrlrange="-10 10"/>
   </default>
@@ -99,7 +103,7 @@
               <geom name="l_ankle" type="sphere" size="0.01" mass="0.125" contype="0"/>
               <body name="l_foot">
                 <joint name="l_ankle_roll" axis="1 0 0" range="-0.7854 0.4363"/>
-                <geom name="l_foot" type="box" pos="0.03 0 -0.04" size="0.08 0.04 0.01" mass="0.2" friction="1 0.005 0.0001"/>
+                <geom name="l_foot" type="box" pos="0.03 0 -0.04" size="0.08 0.04 0.01" mass="0.2" friction="2 0.5 0.0001" condim="4"/>
               </body>
             </body>
           </body>
@@ -124,7 +128,7 @@
               <geom name="r_ankle" type="sphere" size="0.01" mass="0.125" contype="0"/>
               <body name="r_foot">
                 <joint name="r_ankle_roll" axis="1 0 0" range="-0.4363 0.7854"/>
-                <geom name="r_foot" type="box" pos="0.03 0 -0.04" size="0.08 0.04 0.01" mass="0.2" friction="1 0.005 0.0001"/>
+                <geom name="r_foot" type="box" pos="0.03 0 -0.04" size="0.08 0.04 0.01" mass="0.2" friction="2 0.5 0.0001" condim="4"/>
               </body>
             </body>
           </body>

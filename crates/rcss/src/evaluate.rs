@@ -13,8 +13,9 @@ use std::time::Duration;
 /// Which server the trials run in.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum ServerAt {
-    /// A server started for these trials on loopback (free ports, its own directory).
-    Own,
+    /// A server started for these trials on loopback (free ports, its own directory), stepping
+    /// agents in this loop.
+    Own(crate::server::Loop),
     /// A running server: its agent and monitor addresses (host:port).
     Addresses {
         /// The agent port's address.
@@ -93,8 +94,8 @@ fn in_session<T>(
     let mut own = None;
     let (agent, monitor) = match at {
         ServerAt::Addresses { agent, monitor } => (agent.clone(), monitor.clone()),
-        ServerAt::Own => {
-            let s = Server::start(Duration::from_secs(60))?;
+        ServerAt::Own(mode) => {
+            let s = Server::start_in(*mode, Duration::from_secs(60))?;
             let addrs = (s.agent_addr(), s.monitor_addr());
             own = Some(s);
             addrs

@@ -1,6 +1,7 @@
 //! Running the league server (`rcssservermj` from the `rcsssmj==0.2.1` venv) on loopback: its own
 //! temporary working directory (it writes `console.log` and `MUJOCO_LOG.TXT` there), free ports,
-//! `--no-render --no-realtime --sequential`, ready when it says it listens, stopped by PID.
+//! `--no-render --no-realtime` (and `--sequential` unless the parallel loop is asked for), ready
+//! when it says it listens, stopped by PID.
 //! A crashed server exits 0, so it is supervised by its port, not its exit code.
 
 use crate::RcssError;
@@ -67,6 +68,30 @@ fn release_port(port: u16) {
         .retain(|p| *p != port);
 }
 
+/// How the server steps agents' actions (rcssservermj's `--sequential` flag).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum Loop {
+    /// `--sequential`: each cycle waits for the agents' actions and applies them in that cycle.
+    #[default]
+    Sequential,
+    /// The server's default: agents think while the world steps, so an action is applied one
+    /// cycle after the perception it answers (in process: a robot's `command_delay = 1`).
+    Parallel,
+}
+
+impl std::str::FromStr for Loop {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Loop, String> {
+        match s {
+            "sequential" => Ok(Loop::Sequential),
+            "parallel" => Ok(Loop::Parallel),
+            _ => Err(format!(
+                "unknown loop '{s}' (expected sequential or parallel)"
+            )),
+        }
+    }
+}
+
 /// A running league server, stopped on drop.
 pub struct Server {
     child: Option<Child>,
@@ -79,8 +104,15 @@ pub struct Server {
 }
 
 impl Server {
-    /// Starts a server and waits (up to `ready_timeout`) until it listens for agents.
+    /// Starts a server in the sequential loop and waits (up to `ready_timeout`) until it listens
+    /// for agents.
     pub fn start(ready_timeout: Duration) -> Result<Server, RcssError> {
+        Server::start_in(Loop::Sequential, ready_timeout)
+    }
+
+    /// Starts a server stepping agents as `mode` says and waits (up to `ready_timeout`) until it
+    /// listens for agents.
+    pub fn start_in(mode: Loop, ready_timeout: Duration) -> Result<Server, RcssError> {
         let program = find_server()?;
         let agent_port = free_port()?;
         let monitor_port = free_port().inspect_err(|_| release_port(agent_port))?;
@@ -92,7 +124,12 @@ impl Server {
             .arg(agent_port.to_string())
             .arg("--mport")
             .arg(monitor_port.to_string())
-            .args(["--no-render", "--no-realtime", "--sequential"])
+            .args(["--no-render", "--no-realtime"])
+            .args(if mode == Loop::Sequential {
+                &["--sequential"][..]
+            } else {
+                &[][..]
+            })
             .current_dir(&dir)
             .stdin(Stdio::null())
             .stdout(Stdio::piped())
@@ -138,12 +175,14 @@ impl Server {
         };
         let start = Instant::now();
         loop {
-            let listening = server
-                .log
-                .lock()
-                .expect("log lock")
-                .iter()
-                .any(|l| l.contains("Listening for agent connections"));
+            // Listening, and its simulation loop running: an agent that connects before the loop
+            // has started is dropped (measured in the parallel loop).
+            let listening = {
+                let log = server.log.lock().expect("log lock");
+                log.iter()
+                    .any(|l| l.contains("Listening for agent connections"))
+                    && log.iter().any(|l| l.contains("simulation update loop"))
+            };
             if listening && server.monitor_reachable() {
                 return Ok(server);
             }

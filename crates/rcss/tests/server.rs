@@ -251,3 +251,66 @@ fn a_server_killed_mid_trial_is_a_clear_error_within_the_timeout_and_no_result()
     assert!(!server.is_alive());
     server.stop();
 }
+
+/// The cycles between a joint command and the first perception that shows the joint moving: 1 in
+/// the sequential loop (the action is applied in the cycle it answers), 2 in the server's default
+/// parallel loop — exactly one cycle more, the latency `command_delay = 1` gives in process.
+#[test]
+fn the_parallel_loop_adds_exactly_one_cycle_of_latency() {
+    let robot = t1();
+    // The left shoulder pitch: it swings freely (no contact) in any posture.
+    let a = &robot.actuated[robot.gait_map[gait::GaitJoint::LeftShoulderPitch.index()].index];
+    let sensor = robot
+        .joint_sensor(&a.joint)
+        .expect("the league robots report every joint")
+        .to_string();
+    let mut lags = Vec::new();
+    for mode in [rcss::server::Loop::Sequential, rcss::server::Loop::Parallel] {
+        let mut server = Server::start_in(mode, Duration::from_secs(60)).expect("server");
+        let mut c = AgentClient::connect(&server.agent_addr(), Duration::from_secs(10)).unwrap();
+        let mut p = c.init("T1", "lag", 9).unwrap();
+        let angle = |p: &rcss::Perception| p.joints.get(&sensor).map(|j| j.0);
+        // Every joint held at rest with its gains (a limp robot collapses onto its arms), the
+        // stepped one at `deg`.
+        let command = |deg: f64| {
+            robot
+                .actuated
+                .iter()
+                .map(|j| {
+                    let [kp, kd] = robot.spec.servo.pd_gains(&j.joint).unwrap_or([40.0, 1.0]);
+                    let q = if j.effector == a.effector {
+                        deg
+                    } else {
+                        j.rest.to_degrees()
+                    };
+                    format!("({} {q} 0 {kp} {kd} 0)", j.effector)
+                })
+                .collect::<String>()
+        };
+        // Hold the joint at rest for 25 cycles, then step it by 30° and count the cycles until
+        // the perceived angle moves.
+        let rest = a.rest.to_degrees();
+        for _ in 0..25 {
+            c.send(&command(rest)).unwrap();
+            p = c.recv().unwrap();
+        }
+        let held = angle(&p).unwrap_or_else(|| panic!("no {sensor} in the perception"));
+        let mut lag = None;
+        for k in 1..=6 {
+            c.send(&command(rest + 30.0)).unwrap();
+            p = c.recv().unwrap();
+            if (angle(&p).unwrap() - held).abs() > 1.0 {
+                lag = Some(k);
+                break;
+            }
+        }
+        c.close();
+        server.stop();
+        lags.push(lag.unwrap_or_else(|| panic!("{} did not move within 6 cycles", a.effector)));
+    }
+    assert_eq!(
+        lags,
+        [1, 2],
+        "cycles until the joint moved: sequential, parallel"
+    );
+}

@@ -544,8 +544,23 @@ pub fn replay(
         quat_of_columns(torso_columns(first)),
         angle_of,
     );
+    let airborne = log.kind() == LogKind::StepAirborne;
+    if !airborne && let Some(r) = robot.root_qpos {
+        // On the ground: soles on the floor as our contact has them (the monitor's heights come in
+        // steps of 5 mm, and our contact is not ODE's).
+        data.forward();
+        let bottom = crate::robot::geom_spans(&robot.model, &data, true)
+            .iter()
+            .map(|g| g.1)
+            .fold(f64::INFINITY, f64::min);
+        if bottom.is_finite() {
+            data.qpos_mut()[r + 2] -= bottom;
+        }
+    }
     // Velocities: each joint moves at the command that acts in the coming step (sent a cycle
-    // before); the torso at its monitor-measured speed, turning at the gyro's rate.
+    // before); the torso turning at the gyro's rate and, in the air, falling at the speed the
+    // monitor measured (on the ground it rests: the monitor's 5 mm steps make its differences
+    // noise).
     {
         let qvel = data.qvel_mut();
         qvel.iter_mut().for_each(|v| *v = 0.0);
@@ -559,8 +574,10 @@ pub fn replay(
                 .iter()
                 .position(|&a| a as usize == r)
                 .expect("the root joint")] as usize;
-            for k in 0..3 {
-                qvel[dof + k] = (first.torso[k] - prev.torso[k]) / CYCLE;
+            if airborne {
+                for k in 0..3 {
+                    qvel[dof + k] = (first.torso[k] - prev.torso[k]) / CYCLE;
+                }
             }
             let g = first.gyro.map(f64::to_radians);
             // Gyro in SimSpark's torso frame (x right, y forward) to ours (x forward, y left).

@@ -41,6 +41,9 @@ pub struct ReproduceConfig {
     pub seeds: usize,
     /// Only these robots' rows (`robonova`, `nao`); empty: all of them.
     pub robots: Vec<String>,
+    /// The PSO rows' swarm size instead of their table's (Table 2: 20; Table 8: 200, a figure the
+    /// paper's extraction flags as uncertain — SimSpark's own run of the pipeline used 20).
+    pub pso_particles: Option<usize>,
 }
 
 /// What the study wrote.
@@ -232,7 +235,12 @@ fn run_study(
                 knee: gait::PAPER_PRESET_KNEE,
                 ..gait::WalkTemplate::paper(s.model)
             },
-            optimizer: crate::run::optimizer_for(s.algo, &robot),
+            optimizer: match (crate::run::optimizer_for(s.algo, &robot), a.pso_particles) {
+                (optim::OptimizerConfig::Pso(p), Some(n)) => {
+                    optim::OptimizerConfig::Pso(optim::PsoConfig { particles: n, ..p })
+                }
+                (o, _) => o,
+            },
             evals,
             runs,
             seed,
@@ -306,6 +314,12 @@ pub fn reproduce(a: &ReproduceConfig, observers: &mut ObserverFactory<'_>) -> Re
     });
     std::fs::create_dir_all(&dir)
         .with_context(|| format!("cannot create output directory {}", dir.display()))?;
+    if let Some(n) = a.pso_particles {
+        anyhow::ensure!(
+            (2..=10_000).contains(&n),
+            "--pso-particles = {n}: must be a swarm of 2 to 10000 particles"
+        );
+    }
     anyhow::ensure!(
         a.seeds <= 100,
         "--seeds = {}: must be a number of seeds in [1, 100]",

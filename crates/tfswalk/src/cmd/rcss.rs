@@ -36,6 +36,10 @@ pub struct ServeArgs {
     /// Stop after this many seconds (default: run until Ctrl-C).
     #[arg(long)]
     seconds: Option<f64>,
+    /// How the server steps agents: sequential (each action applied in the cycle it answers) or
+    /// parallel (the server's default: one cycle later).
+    #[arg(long = "loop", value_name = "LOOP", default_value = "sequential")]
+    loop_mode: rcss::server::Loop,
 }
 
 /// Where the server is, shared by play and evaluate.
@@ -50,6 +54,11 @@ pub struct ServerArgs {
     /// Seconds without a message from the server before giving up.
     #[arg(long, default_value_t = 10.0)]
     timeout: f64,
+    /// How the server of our own steps the agents: sequential (each action applied in the cycle
+    /// it answers) or parallel (the server's default: one cycle later). A running server
+    /// (--server) has its own.
+    #[arg(long = "loop", value_name = "LOOP")]
+    loop_mode: Option<rcss::server::Loop>,
 }
 
 /// `tfswalk rcss play` flags.
@@ -169,7 +178,7 @@ pub fn run(c: RcssCmd) -> Result<()> {
 }
 
 fn serve(a: ServeArgs) -> Result<()> {
-    let mut server = Server::start(Duration::from_secs(60))?;
+    let mut server = Server::start_in(a.loop_mode, Duration::from_secs(60))?;
     println!(
         "rcssservermj listening: agent {} monitor {} (pid {})",
         server.agent_addr(),
@@ -228,7 +237,11 @@ fn server_at(server: &ServerArgs) -> Result<(ServerAt, Duration)> {
         "--timeout must be positive"
     );
     let at = match &server.server {
-        None => ServerAt::Own,
+        None => ServerAt::Own(server.loop_mode.unwrap_or_default()),
+        Some(addr) if server.loop_mode.is_some() => anyhow::bail!(
+            "--loop with --server {addr}: a running server steps agents in its own loop (it was \
+             started with or without --sequential)"
+        ),
         Some(addr) => {
             let monitor = match &server.monitor {
                 Some(m) => m.clone(),

@@ -35,6 +35,10 @@ pub struct ReproduceArgs {
     /// Only this robot's rows (robonova or nao; repeatable). Default: all.
     #[arg(long)]
     pub robot: Vec<String>,
+    /// The PSO rows' swarm size instead of their table's (Table 2: 20; Table 8: 200, which the
+    /// paper's extraction flags as uncertain; SimSpark's own run of the Nao pipeline used 20).
+    #[arg(long)]
+    pub pso_particles: Option<usize>,
 }
 
 /// Runs `tfswalk reproduce`.
@@ -47,6 +51,7 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
         threads: a.threads,
         seeds: a.seeds,
         robots: a.robot,
+        pso_particles: a.pso_particles,
     };
     let r = reproduce(&config, &mut |c| {
         vec![Box::new(super::optimize::progress(c))]
