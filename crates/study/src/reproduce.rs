@@ -449,7 +449,10 @@ fn markdown(
         a.robots
             .iter()
             .map(|r| format!(" --robot {r}"))
-            .collect::<String>(),
+            .collect::<String>()
+            + &a.pso_particles
+                .map(|n| format!(" --pso-particles {n}"))
+                .unwrap_or_default(),
         a.seed,
         if n > 1 {
             format!(

@@ -1020,6 +1020,51 @@ fn reproduce_quick_writes_the_comparison() {
     ok(&["reproduce", "--quick", "--out", dir.to_str().unwrap()]);
 }
 
+#[test]
+fn reproduce_over_seeds_reports_each_seed_and_the_median() {
+    let dir = tmp("reproduce-seeds");
+    let out = dir.to_str().unwrap();
+    let args = [
+        "reproduce",
+        "--quick",
+        "--robot",
+        "nao",
+        "--seeds",
+        "2",
+        "--pso-particles",
+        "20",
+        "--out",
+        out,
+    ];
+    ok(&args);
+    let md = read(&dir.join("reproduction.md"));
+    for needle in [
+        "--seeds 2 --robot nao --pso-particles 20",
+        "nao CM+PSO (ours, seed 1)",
+        "nao CM+PSO (ours, seed 2)",
+        "nao CM+PSO (ours, median of 2)",
+        "*CM deviates sideways less than SM*",
+    ] {
+        assert!(md.contains(needle), "{needle}\n{md}");
+    }
+    // The Robonova-I's rows are left out, and so are their tables and claims.
+    assert!(!md.contains("Table 5") && !md.contains("Arm swing"), "{md}");
+    for seed in [1, 2] {
+        assert!(
+            dir.join(format!("nao-cm-pso-s{seed}/best_gait.json"))
+                .is_file()
+        );
+    }
+    fails(
+        &["reproduce", "--quick", "--robot", "t1", "--out", out],
+        "--robot t1: the study has robonova and nao rows",
+    );
+    fails(
+        &["reproduce", "--quick", "--seeds", "101", "--out", out],
+        "--seeds = 101",
+    );
+}
+
 /// The silent nonsense found by trying extreme values: each is now a one-line error naming the
 /// flag or field, its value and its range, before anything is simulated or allocated.
 #[test]
