@@ -440,7 +440,8 @@ fn xm_starts_from_a_smaller_models_walk_and_writes_its_extra_terms() {
 }
 
 /// `--heading-gain` writes walks that carry heading hold; evaluate plays it closed-loop (the
-/// Nao's open-loop walk wanders sideways, held it does not); export says it plays it open-loop.
+/// paper's Nao walk drifts sideways open loop, about a third as far held); export says it plays it
+/// open-loop.
 #[test]
 fn heading_hold_from_optimize_to_evaluate_and_export() {
     let dir = tmp("heading");
@@ -457,10 +458,10 @@ fn heading_hold_from_optimize_to_evaluate_and_export() {
     let config = read_json(&dir.join("config.json"));
     assert_eq!(config["walk"]["heading_hold"]["gain"], 1.5);
 
-    // The open-loop XM walk of 2026-12-13 (learned:nao until heading hold).
+    // The paper's CM set with the smooth knee, open loop: it drifts sideways on our Nao.
     let open_walk = concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/../../experiments/nao/xm-round3.json"
+        "/../../data/simspark/gaits/nao-cm-smooth-abpos.json"
     );
     let mut nao = read_json(Path::new(open_walk));
     nao["heading_hold"] = serde_json::json!({"gain": 1.0});
