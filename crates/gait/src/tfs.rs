@@ -316,6 +316,18 @@ impl Gait {
         self.targets_scaled(t, self.ramp(t))
     }
 
+    /// The targets sampled at `rate` Hz from t = 0 to `duration` s (the last sample at or before
+    /// `duration`): each sample's time and its targets, in [`GAIT_JOINTS`] order.
+    pub fn sample(&self, duration: f64, rate: f64) -> Vec<(f64, JointTargets)> {
+        let n = (duration * rate + 1e-9).floor() as usize;
+        (0..=n)
+            .map(|i| {
+                let t = i as f64 / rate;
+                (t, self.targets(t))
+            })
+            .collect()
+    }
+
     /// The initial posture: the offsets, with ankles keeping the soles parallel to the torso.
     pub fn initial_posture(&self) -> JointTargets {
         self.targets_scaled(0.0, 0.0)

@@ -191,6 +191,26 @@ impl Runner {
         observers: &mut [&mut dyn Observer<O>],
         stop: &AtomicBool,
     ) -> Result<StopReason, RunError> {
+        self.try_run(
+            optimizer,
+            state,
+            |batch, first| Ok(evaluate(batch, first)),
+            observers,
+            stop,
+        )
+    }
+
+    /// [`Runner::run`] with an evaluation that can fail (a batch sent to other machines, say): an
+    /// error ends the run with that error, before the batch is told, so the last checkpoint is
+    /// the state before it and a resume evaluates it again.
+    pub fn try_run<O: Optimizer + ?Sized>(
+        &mut self,
+        optimizer: &mut O,
+        state: &mut RunState,
+        mut evaluate: impl FnMut(&[Vec<f64>], u64) -> Result<Vec<f64>, RunError>,
+        observers: &mut [&mut dyn Observer<O>],
+        stop: &AtomicBool,
+    ) -> Result<StopReason, RunError> {
         for o in observers.iter_mut() {
             o.on_init(optimizer, state)?;
         }
@@ -220,7 +240,7 @@ impl Runner {
                 }
                 *slot = optimizer.bounds().clamp(&x);
             }
-            let fitness = evaluate(&batch, state.evaluations as u64);
+            let fitness = evaluate(&batch, state.evaluations as u64)?;
             if fitness.len() != batch.len() {
                 return Err(format!(
                     "the objective returned {} values for {} candidates",

@@ -121,19 +121,24 @@ impl Default for OptimizeConfig {
 /// Parses a config file's text: TOML, or JSON when `path` ends in `.json`. Unknown fields are
 /// refused; the error names the file, the path of the bad field and, for TOML, the line.
 pub fn parse_file<T: DeserializeOwned>(path: &Path, text: &str) -> Result<T> {
-    let file = path.display();
     if path.extension().is_some_and(|e| e == "json") {
-        let de = &mut serde_json::Deserializer::from_str(text);
-        return serde_path_to_error::deserialize(de).map_err(|e| {
-            let at = e.path().to_string();
-            let inner = e.into_inner();
-            anyhow::anyhow!("{file}: {}{inner}", field_prefix(&at))
-        });
+        return parse_json(&path.display().to_string(), text);
     }
     let de = toml::Deserializer::parse(text).map_err(|e| toml_error(path, text, &e, ""))?;
     serde_path_to_error::deserialize(de).map_err(|e| {
         let at = e.path().to_string();
         toml_error(path, text, e.inner(), &at)
+    })
+}
+
+/// Parses JSON text (a config from Python, a task from another machine); unknown fields are
+/// refused and the error names `what` and the path of the bad field.
+pub fn parse_json<T: DeserializeOwned>(what: &str, text: &str) -> Result<T> {
+    let de = &mut serde_json::Deserializer::from_str(text);
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let at = e.path().to_string();
+        let inner = e.into_inner();
+        anyhow::anyhow!("{what}: {}{inner}", field_prefix(&at))
     })
 }
 

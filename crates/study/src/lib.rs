@@ -13,6 +13,8 @@
 //! * [`report`] — the report of a run: charts (PNG, SVG) and report.md with the paper's tables.
 //! * [`replay`](mod@replay) — walks filmed in one trial each, as a self-contained 3D HTML page.
 //! * [`reproduce`] — the paper's study on our models and reproduction.md.
+//! * [`remote`] — batches evaluated on other machines (a Dask cluster, a program speaking JSON
+//!   lines): the task, the worker's side, the client.
 //! * [`evaluate`](mod@evaluate) — N independent trials of one walk.
 //! * [`export`] — joint tables and the RoboBASIC program for the real Robonova-I.
 //! * [`limits`] — resource limits (durations, rates, trials, threads) checked up front.
@@ -43,6 +45,7 @@ pub mod export;
 pub mod limits;
 pub mod objective;
 pub mod protocol;
+pub mod remote;
 pub mod replay;
 pub mod report;
 pub mod reproduce;
@@ -57,7 +60,7 @@ pub use evaluate::{Trials, evaluate};
 pub use objective::Objective;
 pub use protocol::ProtocolSpec;
 pub use replay::{Replay, ReplayConfig, replay};
-pub use run::{Outcome, Study, optimize};
+pub use run::{Batches, Outcome, Study, optimize, optimize_with};
 pub use stats::TrialStats;
 
 use std::path::Path;

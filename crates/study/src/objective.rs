@@ -48,9 +48,12 @@ impl Objective {
 
     /// The walk at point `x` of the search box, its amplitudes × `scale`.
     pub fn gait(&self, x: &[f64], scale: f64) -> gait::Gait {
-        let model = self.walk.model;
-        self.walk
-            .gait(Params::from_vector(model, x).scale_amplitudes(scale))
+        Self::gait_of(&self.walk, x, scale)
+    }
+
+    /// The walk `walk` at point `x`, its amplitudes × `scale`.
+    fn gait_of(walk: &WalkTemplate, x: &[f64], scale: f64) -> gait::Gait {
+        walk.gait(Params::from_vector(walk.model, x).scale_amplitudes(scale))
     }
 
     /// The noise seed of leg `leg`.
@@ -61,17 +64,37 @@ impl Objective {
     /// The fitness of each point of `batch`; candidate i draws its noise from index `index + i`
     /// (the runner hands the evaluations spent so far).
     pub fn fitness(&self, batch: &[Vec<f64>], seed: u64, index: u64) -> Vec<f64> {
-        let mut sum = vec![0.0; batch.len()];
+        self.evaluate(&self.walk, batch, seed, index)
+            .into_iter()
+            .map(|(f, _)| f)
+            .collect()
+    }
+
+    /// [`Objective::fitness`] of the points of `batch` read as walks of `walk` (the objective's
+    /// own or another model's), each with its runs in every leg, leg after leg.
+    pub fn evaluate(
+        &self,
+        walk: &WalkTemplate,
+        batch: &[Vec<f64>],
+        seed: u64,
+        index: u64,
+    ) -> Vec<(f64, Vec<sim::RunResult>)> {
+        let mut out: Vec<(f64, Vec<sim::RunResult>)> = vec![(0.0, Vec::new()); batch.len()];
         for (leg, (ev, scale)) in self.legs.iter().enumerate() {
-            let gaits: Vec<gait::Gait> = batch.iter().map(|x| self.gait(x, *scale)).collect();
-            for (s, e) in
-                sum.iter_mut()
+            let gaits: Vec<gait::Gait> = batch
+                .iter()
+                .map(|x| Self::gait_of(walk, x, *scale))
+                .collect();
+            for (o, e) in
+                out.iter_mut()
                     .zip(ev.evaluate_batch(&gaits, Self::leg_seed(seed, leg), index))
             {
-                *s += e.fitness;
+                o.0 += e.fitness;
+                o.1.extend(e.runs);
             }
         }
-        sum.iter().map(|s| s / self.legs.len() as f64).collect()
+        let legs = self.legs.len() as f64;
+        out.into_iter().map(|(s, runs)| (s / legs, runs)).collect()
     }
 
     /// `trials` independent trials of `x` in every leg, one after the other.

@@ -260,6 +260,16 @@ pub struct Outcome {
     pub selected_gait_file: Option<PathBuf>,
 }
 
+/// Where the batches of a run are evaluated when not by [`Study::objective`] in this process: on
+/// other machines ([`crate::remote`]: a cluster, a program speaking JSON lines). Whatever
+/// evaluates them must give what the objective gives, bit for bit; the run's directory, its
+/// checkpoints and its resume are the same either way.
+pub trait Batches {
+    /// The fitness of each point of `batch` under `study`'s objective, in order; candidate i
+    /// draws its noise from index `first + i` (as [`Objective::fitness`] with the run's seed).
+    fn fitness(&mut self, study: &Study, batch: &[Vec<f64>], first: u64) -> Result<Vec<f64>>;
+}
+
 /// Runs (or, with `resume`, continues) the optimization `config` describes, in its directory.
 /// `stop` ends it after the generation in flight (checkpoint kept); `observers` watch each
 /// generation beside the run's own outputs (progress bars, logs).
@@ -268,6 +278,18 @@ pub fn optimize(
     resume: bool,
     stop: &AtomicBool,
     observers: &mut [&mut dyn Observer],
+) -> Result<Outcome> {
+    optimize_with(config, resume, stop, observers, None)
+}
+
+/// [`optimize`] with the batches evaluated by `batches` instead of in this process (`None`: in
+/// this process). The selection stage, if any, runs in this process.
+pub fn optimize_with(
+    config: &OptimizeConfig,
+    resume: bool,
+    stop: &AtomicBool,
+    observers: &mut [&mut dyn Observer],
+    mut batches: Option<&mut dyn Batches>,
 ) -> Result<Outcome> {
     let study = Study::new(config)?;
     let dir = config.dir(study.robot.name());
@@ -365,10 +387,24 @@ pub fn optimize(
     let mut all: Vec<&mut dyn Observer> = vec![&mut checkpoint, &mut outputs];
     all.extend(observers.iter_mut().map(|o| &mut **o as &mut dyn Observer));
     let reason = runner
-        .run(
+        .try_run(
             &mut opt,
             &mut state,
-            |batch, first| objective.fitness(batch, seed, first),
+            |batch, first| match batches.as_deref_mut() {
+                None => Ok(objective.fitness(batch, seed, first)),
+                Some(b) => {
+                    let f = b.fitness(&study, batch, first)?;
+                    if let Some(i) = f.iter().position(|v| v.is_nan()) {
+                        return Err(format!(
+                            "the batch evaluator returned NaN for candidate {} (noise index {})",
+                            i,
+                            first + i as u64
+                        )
+                        .into());
+                    }
+                    Ok(f)
+                }
+            },
             &mut all,
             stop,
         )

@@ -135,11 +135,9 @@ pub fn sample_csv(g: &gait::Gait, duration: f64, rate: f64) -> String {
         s.push_str(j.name());
     }
     s.push('\n');
-    let n = (duration * rate + 1e-9).floor() as usize;
-    for i in 0..=n {
-        let t = i as f64 / rate;
+    for (t, q) in g.sample(duration, rate) {
         write!(s, "{t:.6}").unwrap();
-        for q in g.targets(t) {
+        for q in q {
             write!(s, ",{q:.6}").unwrap();
         }
         s.push('\n');

@@ -97,6 +97,12 @@ pub struct OptimizeArgs {
     /// Print a final JSON summary on stdout.
     #[arg(long)]
     pub json: bool,
+    /// Evaluate each generation's candidates on a Dask cluster: the scheduler's address
+    /// (tcp://HOST:PORT). Needs the Python package (pip install ./python) with dask.distributed
+    /// in python3 or TFSWALK_PYTHON; the results are the same, bit for bit, as without it, and so
+    /// are the run directory, its checkpoints and --resume (docs/cluster.md).
+    #[arg(long, value_name = "ADDRESS")]
+    pub dask: Option<String>,
     /// Start from this walk (a gait file or preset of the same or a smaller model): the CMA-ES
     /// mean starts there with step size --sigma0; PSO and GA evaluate it as their first
     /// candidate (and learn from it).
@@ -368,9 +374,10 @@ pub fn optimize(
     resume: bool,
     quiet: bool,
     stop: &AtomicBool,
+    batches: Option<&mut dyn study::Batches>,
 ) -> Result<study::Outcome> {
     let mut progress = progress(config);
-    let outcome = study::optimize(config, resume, stop, &mut [&mut progress])?;
+    let outcome = study::optimize_with(config, resume, stop, &mut [&mut progress], batches)?;
     if !outcome.interrupted && config.report_trials > 0 {
         super::report::run(super::report::ReportArgs {
             dir: outcome.dir.clone(),
@@ -397,7 +404,23 @@ pub fn run(a: OptimizeArgs) -> Result<()> {
         });
     }
     let config = a.config()?;
-    let o = optimize(&config, a.resume, a.json, &stop)?;
+    let mut dask = match &a.dask {
+        Some(address) => {
+            let bridge = study::remote::External::dask(address)?;
+            if !a.json {
+                eprintln!("dask: {address}: {}", bridge.ready);
+            }
+            Some(bridge)
+        }
+        None => None,
+    };
+    let o = optimize(
+        &config,
+        a.resume,
+        a.json,
+        &stop,
+        dask.as_mut().map(|d| d as &mut dyn study::Batches),
+    )?;
     if a.json {
         let mut summary = json!({
             "best_fitness": o.best_fitness,
