@@ -114,8 +114,10 @@ def _serve(address: str, chunks: int | None, timeout: float) -> int:
         out.flush()
 
     try:
+        import dask
         from dask.distributed import Client
 
+        dask.config.set({"distributed.comm.timeouts.connect": f"{timeout}s"})
         client = Client(address, timeout=timeout)
     except Exception as e:  # noqa: BLE001 - reported to the command line
         say({"error": f"cannot connect to a Dask scheduler at {address}: {e}"})
@@ -149,7 +151,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     p.add_argument("--scheduler", required=True, help="the scheduler's address, tcp://HOST:PORT")
     p.add_argument("--chunks", type=int, default=None, help="tasks per batch (default: one per worker)")
-    p.add_argument("--timeout", type=float, default=30.0, help="seconds to wait for the scheduler")
+    p.add_argument("--timeout", type=float, default=10.0, help="seconds to wait for the scheduler")
     a = p.parse_args(argv)
     return _serve(a.scheduler, a.chunks, a.timeout)
 
