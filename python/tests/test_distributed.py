@@ -101,3 +101,16 @@ def test_the_command_line_names_a_missing_scheduler(tmp_path):
     assert p.returncode != 0
     assert "cannot connect to a Dask scheduler at tcp://127.0.0.1:9" in p.stderr
     assert not (tmp_path / "x" / "checkpoint.json").exists()
+
+
+def test_league_evaluation_of_a_population_runs_on_the_workers(cluster):
+    """Each worker runs its own rcssservermj (tfswalk rcss evaluate), one walk per task."""
+    _, client = cluster
+    r = td.rcss_evaluate(["learned:t1", "learned:t1"], client=client, robot="t1", trials=1,
+                         program=str(CLI))
+    p = subprocess.run([str(CLI), "rcss", "evaluate", "--robot", "t1", "--gait", "learned:t1",
+                        "--trials", "1", "--json"], capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    local = json.loads(p.stdout.strip().splitlines()[-1])
+    assert r[0] == r[1] == local
+    assert local["falls"] == 0 and local["x_mean"] > 5.0

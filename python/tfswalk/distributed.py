@@ -39,7 +39,7 @@ from . import _tfswalk
 from . import run_config
 from . import optimize as _optimize
 
-__all__ = ["optimize", "batch_evaluator", "evaluate_chunk"]
+__all__ = ["optimize", "batch_evaluator", "evaluate_chunk", "rcss_evaluate"]
 
 # The evaluators a worker process has built, by their config's JSON text.
 _EVALUATORS: dict[str, Any] = {}
@@ -101,6 +101,59 @@ def optimize(
         evaluate=batch_evaluator(client, c, chunks),
         on_generation=on_generation,
     )
+
+
+def _league_trials(program: str, robot: str, gait_json: str, args: list[str]) -> dict:
+    """A worker's task of :func:`rcss_evaluate`: one walk's trials in the worker's own league
+    server (``tfswalk rcss evaluate`` starts one on free loopback ports and stops it)."""
+    import subprocess
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        path = os.path.join(tmp, "gait.json")
+        with open(path, "w") as f:
+            f.write(gait_json)
+        p = subprocess.run(
+            [program, "rcss", "evaluate", "--robot", robot, "--gait", path, *args, "--json"],
+            capture_output=True,
+            text=True,
+        )
+    if p.returncode != 0:
+        raise RuntimeError(f"tfswalk rcss evaluate: {p.stderr.strip().splitlines()[-1:]}")
+    return json.loads(p.stdout.strip().splitlines()[-1])
+
+
+def rcss_evaluate(
+    gaits,
+    *,
+    client,
+    robot: str = "t1",
+    trials: int = 20,
+    seed: int = 1,
+    loop: str | None = None,
+    program: str | None = None,
+) -> list[dict]:
+    """Each walk of ``gaits`` (presets, gait files or :class:`tfswalk.Gait`) evaluated inside
+    the RoboCup 3D league's server, one task per walk: each worker runs ``tfswalk rcss evaluate``,
+    which starts its own ``rcssservermj``, so a population's walks are played in parallel across
+    the workers. ``trials``, ``seed`` and ``loop`` ("sequential" or "parallel") are the command's
+    flags; ``program`` is the ``tfswalk`` binary on the workers (default: ``TFSWALK_BIN``, else
+    ``tfswalk`` on the PATH). Returns each walk's JSON summary, in order."""
+    import shutil
+
+    from . import Gait
+
+    program = program or os.environ.get("TFSWALK_BIN") or shutil.which("tfswalk")
+    if not program:
+        raise ValueError("program: no tfswalk binary (set TFSWALK_BIN or put tfswalk on the PATH)")
+    if isinstance(gaits, (str, Gait)):
+        gaits = [gaits]
+    texts = [(g if isinstance(g, Gait) else Gait.load(os.fspath(g))).to_json() for g in gaits]
+    args = ["--trials", str(trials), "--seed", str(seed)]
+    if loop is not None:
+        args += ["--loop", loop]
+    futures = [client.submit(_league_trials, program, robot, t, args, pure=False) for t in texts]
+    return client.gather(futures)
 
 
 def _serve(address: str, chunks: int | None, timeout: float) -> int:
