@@ -8,6 +8,8 @@
 //! * [`file`](mod@file) — gait files (JSON) with optional transfer adjustments.
 //! * [`preset`](mod@preset) — the paper's published best parameter sets (Tables 6 and 10).
 //! * [`steer`] — heading hold: optional closed-loop steering (this project's, not the paper's).
+//! * [`omni`] — the commanded walk: forward, backward, sideways and turning speed set a straight
+//!   walk's terms, played under changing commands with rate limits (this project's).
 //! * [`template`] — a walk without its parameter values (model, knee, heading hold, start-up).
 //!
 //! # Sign conventions (the one place they are defined)
@@ -40,6 +42,7 @@
 
 pub mod file;
 pub mod model;
+pub mod omni;
 pub mod preset;
 pub mod space;
 pub mod steer;

@@ -15,7 +15,6 @@
 //! walk without heading hold (every walk of the paper's models unless asked) plays bit for bit as
 //! before.
 
-use crate::model::Param;
 use crate::tfs::{Gait, JointTargets};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -82,18 +81,14 @@ impl Gait {
     /// 1 − u, the ankles keeping the soles parallel (θa = −(θh + θk) + XM's extra ankle terms, so
     /// the ankle takes the hip's change negated).
     pub fn steer(&self, cmd: &mut JointTargets, u: f64) {
-        let oh = self.params.get(Param::Oh);
-        for (offset, k) in [(0, 1.0 + u), (6, 1.0 - u)] {
-            let hip = oh + k * (cmd[offset] - oh);
-            cmd[offset + 2] -= hip - cmd[offset];
-            cmd[offset] = hip;
-        }
+        self.stride(cmd, 1.0 + u, 1.0 - u);
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::Param;
     use crate::preset;
 
     fn walk() -> Gait {

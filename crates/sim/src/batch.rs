@@ -152,6 +152,44 @@ impl Evaluator {
             .collect()
     }
 
+    /// `trials` independent runs of the course `steps` with the commanded walk `walk` (noise
+    /// index 0, run r of `seed` for trial r, as [`Evaluator::trials`]), each with its trajectory.
+    pub fn course(
+        &self,
+        walk: &gait::omni::OmniWalk,
+        steps: &[crate::course::Step],
+        goto: &crate::course::GoTo,
+        trials: usize,
+        seed: u64,
+    ) -> Vec<(crate::course::CourseResult, Trajectory)> {
+        let model = &self.robot.model;
+        self.pool.install(|| {
+            (0..trials)
+                .into_par_iter()
+                .map_init(
+                    || MjData::new(model),
+                    |data, r| {
+                        self.with_plant(data, seed, 0, r as u64, |data, dr, rng| {
+                            let mut plant = MujocoPlant::new(&self.robot, data, &self.config, dr);
+                            let mut log = Trajectory::default();
+                            let Ok(res) = crate::course::run_course(
+                                &mut plant,
+                                &self.robot,
+                                walk,
+                                steps,
+                                &self.config,
+                                goto,
+                                rng,
+                                Some(&mut log),
+                            );
+                            (res, log)
+                        })
+                    },
+                )
+                .collect()
+        })
+    }
+
     /// `trials` independent runs of one walk (noise index `index`), each with its trajectory.
     pub fn trials(
         &self,

@@ -27,6 +27,7 @@
 
 pub mod batch;
 pub mod bench;
+pub mod course;
 pub mod episode;
 pub mod experiment;
 pub mod film;

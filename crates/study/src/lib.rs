@@ -2,6 +2,8 @@
 //! the command line, Python or a cluster that drive them.
 //!
 //! * [`calibrate`] — a robot replayed against the real SimSpark's logs (`data/simspark/`).
+//! * [`course`] — courses played by a commanded (omni) walk, and the omni walks' names.
+//! * [`omni`] — `omni learn`: an omni walk made from a straight one by measurement.
 //! * [`config`] — [`OptimizeConfig`] and [`EvaluateConfig`], serde values with unknown fields
 //!   refused and errors naming the bad field's path.
 //! * [`protocol`] — the experiment protocol (a file, randomization, pushes).
@@ -40,10 +42,12 @@
 
 pub mod calibrate;
 pub mod config;
+pub mod course;
 pub mod evaluate;
 pub mod export;
 pub mod limits;
 pub mod objective;
+pub mod omni;
 pub mod protocol;
 pub mod remote;
 pub mod replay;

@@ -51,6 +51,12 @@ enum Command {
     /// Reproduce the paper's study on our models (six Robonova-I and two Nao optimizations, 50-trial
     /// evaluations, reproduction.md with our numbers beside the paper's); --quick for a small one.
     Reproduce(cmd::reproduce::ReproduceArgs),
+    /// Play a course with a commanded (omnidirectional) walk: commands with durations, waypoints
+    /// or random commands; completion, path and heading error, tracking per step, falls.
+    Course(cmd::course::CourseArgs),
+    /// Commanded (omnidirectional) walks: learn one from a straight walk.
+    #[command(subcommand)]
+    Omni(cmd::course::OmniCmd),
     /// Play and measure walks inside the RoboCup 3D league's server (rcssservermj; T1 and K1).
     #[command(subcommand)]
     Rcss(cmd::rcss::RcssCmd),
@@ -96,6 +102,8 @@ fn main() -> ExitCode {
         Command::Evaluate(a) => cmd::evaluate::run(a),
         Command::Optimize(a) => cmd::optimize::run(a),
         Command::Bench(a) => cmd::bench::run(a),
+        Command::Course(a) => cmd::course::run(a),
+        Command::Omni(c) => cmd::course::run_omni(c),
         Command::Rcss(c) => cmd::rcss::run(c),
         Command::Replay(a) => cmd::replay::run(a),
         Command::Report(a) => cmd::report::run(a),

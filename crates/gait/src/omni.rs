@@ -1,0 +1,566 @@
+//! The commanded (omnidirectional) walk: a straight TFS walk whose terms a command sets.
+//!
+//! A command c = (vx, vy, ωz) — forward and sideways speed (m/s, robot frame) and turning rate
+//! (rad/s, counter-clockwise) — becomes three scales of the straight walk's terms (this project's,
+//! beside the paper's straight walk):
+//!
+//! * **stride** s_x: the hip pitch swing about Oh times s_x, the ankle keeping the sole
+//!   parallel, the arms' swing alike. A walk stepping with no swing (s_x = 0) drifts (the
+//!   robots here drift backwards), so the stride is affine in vx: s_x = z + (1 − z)·vx/forward
+//!   for vx ≥ 0 and s_x = z − (z + b)·|vx|/backward for vx < 0, where `stride_zero` z is the
+//!   stride that steps in place and `backward_stride` b the (negated) stride of the fastest
+//!   backward command; s_x = 1 is the straight walk.
+//! * **turning** s_w = ωz / turn_rate: the left leg's swing times (s_x + k_w·s_w), the right's
+//!   times (s_x − k_w·s_w) (as heading hold does, [`crate::steer`]); with s_x = 0 the legs swing
+//!   against each other and the robot turns in place.
+//! * **sidestep** s_y = vy / lateral: each hip roll gets d = s_y·L·g(q), the ankle roll −d (the
+//!   sole stays parallel), where q is the leg's time since its knee began to lift and
+//!   g = (1 − cos 2πq/T)/2 rises from 0 to 1 while the leg swings and falls back while it stands:
+//!   the swing leg reaches out, the stance leg pushes the body after it. Hip roll angles are
+//!   rotations about the torso's +X on both legs (not mirrored), so both feet move the same way.
+//!
+//! Every term is affine in c (vx piecewise, at 0), so the targets are continuous in c; at c = (forward, 0, 0)
+//! the walk is the straight walk, bit for bit. A [`Player`] plays a walk under changing commands:
+//! a new command is approached at step boundaries (every T/2), each component by at most its
+//! acceleration limit × T/2 per step; the zero command stops the stride and then lowers every
+//! amplitude to the initial posture (standing), at the walk's start-up ramp rate, and a new
+//! command raises them again.
+
+use crate::model::Param;
+use crate::tfs::{Gait, JointTargets};
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// A walking command.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Command {
+    /// Forward speed (m/s, robot frame; negative: backwards).
+    #[serde(default)]
+    pub vx: f64,
+    /// Sideways speed (m/s, positive to the robot's left).
+    #[serde(default)]
+    pub vy: f64,
+    /// Turning rate (rad/s, positive counter-clockwise seen from above).
+    #[serde(default)]
+    pub wz: f64,
+}
+
+impl Command {
+    /// Standing still.
+    pub const STOP: Command = Command {
+        vx: 0.0,
+        vy: 0.0,
+        wz: 0.0,
+    };
+
+    /// The components as an array (vx, vy, wz).
+    pub fn to_array(self) -> [f64; 3] {
+        [self.vx, self.vy, self.wz]
+    }
+
+    /// A command from (vx, vy, wz).
+    pub fn from_array([vx, vy, wz]: [f64; 3]) -> Command {
+        Command { vx, vy, wz }
+    }
+
+    /// Whether every component is zero.
+    pub fn is_stop(self) -> bool {
+        self.to_array().iter().all(|v| *v == 0.0)
+    }
+}
+
+/// What a commanded walk does at full scale of each term: the range of commands it takes.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Range {
+    /// Forward speed at stride 1 (m/s, > 0): the straight walk's own speed.
+    pub forward: f64,
+    /// Backward speed at stride −1 (m/s, > 0).
+    pub backward: f64,
+    /// Sideways speed at sidestep 1, either way (m/s, > 0).
+    pub lateral: f64,
+    /// Turning rate at turning 1, either way (rad/s, > 0).
+    pub turn: f64,
+}
+
+/// How the command sets the walk's terms (stored in an omni walk file beside the straight walk).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OmniSettings {
+    /// The commands the walk takes, and the speeds the scales are measured in.
+    pub range: Range,
+    /// The stride that steps in place (vx = 0), z.
+    #[serde(default)]
+    pub stride_zero: f64,
+    /// The stride at the fastest backward command (vx = −range.backward), negated: b (s_x = −b
+    /// there; b may be negative when stepping in place already walks backwards).
+    pub backward_stride: f64,
+    /// Hip roll of the sidestep at s_y = 1 (rad).
+    pub lateral_roll: f64,
+    /// Differential stride at s_w = 1, k_w (fraction of the hip swing).
+    pub turn_stride: f64,
+    /// Largest change per second of the active command: (vx m/s², vy m/s², ωz rad/s²).
+    pub accel: [f64; 3],
+}
+
+impl OmniSettings {
+    /// Checks every field's range; the message names the field, its value and the range.
+    pub fn check(&self) -> Result<(), String> {
+        let r = &self.range;
+        for (name, v) in [
+            ("range.forward", r.forward),
+            ("range.backward", r.backward),
+            ("range.lateral", r.lateral),
+            ("range.turn", r.turn),
+            ("accel[0]", self.accel[0]),
+            ("accel[1]", self.accel[1]),
+            ("accel[2]", self.accel[2]),
+        ] {
+            if !(v.is_finite() && v > 0.0 && v <= 100.0) {
+                return Err(format!("{name} = {v}: must be a number in (0, 100]"));
+            }
+        }
+        for (name, v, max) in [
+            ("stride_zero", self.stride_zero, 1.0),
+            ("backward_stride", self.backward_stride, 2.0),
+            ("lateral_roll", self.lateral_roll, 1.0),
+            ("turn_stride", self.turn_stride, 2.0),
+        ] {
+            if !(v.is_finite() && v.abs() <= max) {
+                return Err(format!("{name} = {v}: must be a number in [-{max}, {max}]"));
+            }
+        }
+        Ok(())
+    }
+
+    /// Checks that `c` is within the range; the message names the component and its range.
+    pub fn check_command(&self, c: Command) -> Result<(), String> {
+        let r = &self.range;
+        let within = |name: &str, v: f64, lo: f64, hi: f64, unit: &str| {
+            if v.is_finite() && v >= lo - 1e-12 && v <= hi + 1e-12 {
+                Ok(())
+            } else {
+                Err(format!(
+                    "{name} = {v}: must be in [{lo}, {hi}] {unit} (the walk's range)"
+                ))
+            }
+        };
+        within("vx", c.vx, -r.backward, r.forward, "m/s")?;
+        within("vy", c.vy, -r.lateral, r.lateral, "m/s")?;
+        within("wz", c.wz, -r.turn, r.turn, "rad/s")
+    }
+
+    /// The scales (stride s_x, sidestep s_y, turning s_w) of command `c`.
+    pub fn scales(&self, c: Command) -> [f64; 3] {
+        let r = &self.range;
+        let z = self.stride_zero;
+        let sx = if c.vx == r.forward {
+            1.0
+        } else if c.vx >= 0.0 {
+            z + (1.0 - z) * c.vx / r.forward
+        } else {
+            z - (z + self.backward_stride) * (-c.vx) / r.backward
+        };
+        [sx, c.vy / r.lateral, c.wz / r.turn]
+    }
+}
+
+/// A straight walk and how a command changes it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OmniWalk {
+    /// The straight walk (played at c = (range.forward, 0, 0)).
+    pub gait: Gait,
+    /// How the command sets its terms.
+    pub settings: OmniSettings,
+}
+
+impl Gait {
+    /// Scales the left leg's hip pitch swing about Oh by `kl` and the right leg's by `kr`, the
+    /// ankles keeping the soles parallel (θa = −(θh + θk) + XM's ankle terms, so the ankle takes
+    /// the hip's change negated).
+    pub fn stride(&self, cmd: &mut JointTargets, kl: f64, kr: f64) {
+        let oh = self.params.get(Param::Oh);
+        for (offset, k) in [(0, kl), (6, kr)] {
+            let hip = oh + k * (cmd[offset] - oh);
+            cmd[offset + 2] -= hip - cmd[offset];
+            cmd[offset] = hip;
+        }
+    }
+
+    /// The sidestep's hip roll profile g of the leg whose phase is `phase` (s into its period):
+    /// 0 when its knee begins to lift, 1 half a period later, back to 0 after a period.
+    fn reach(&self, phase: f64) -> f64 {
+        let period = self.period();
+        let q = (phase - self.params.get(Param::Tau) * period).rem_euclid(period);
+        0.5 * (1.0 - (2.0 * PI * q / period).cos())
+    }
+}
+
+impl OmniWalk {
+    /// The joint targets at time `t` (s since walking started) under scales `s` = (s_x, s_y,
+    /// s_w) with every amplitude × `amp` (the stand/start ramp, 0..=1).
+    pub fn targets(&self, t: f64, s: [f64; 3], amp: f64) -> JointTargets {
+        let g = &self.gait;
+        let mut cmd = g.targets_scaled(t, amp);
+        let [sx, sy, sw] = s;
+        let kw = self.settings.turn_stride * sw;
+        if (sx + kw, sx - kw) != (1.0, 1.0) {
+            g.stride(&mut cmd, sx + kw, sx - kw);
+        }
+        if sx != 1.0 {
+            for shoulder in [5, 11] {
+                cmd[shoulder] *= sx;
+            }
+        }
+        if sy != 0.0 {
+            let period = g.period();
+            for (offset, phase) in [(0, t), (6, t + period / 2.0)] {
+                let d = amp * sy * self.settings.lateral_roll * g.reach(phase.rem_euclid(period));
+                cmd[offset + 3] += d;
+                cmd[offset + 4] -= d;
+            }
+        }
+        cmd
+    }
+}
+
+/// Plays an [`OmniWalk`] under commands that change while it walks (see the module's
+/// documentation): rate limits at step boundaries, stopping, standing and starting again.
+#[derive(Debug, Clone)]
+pub struct Player {
+    walk: OmniWalk,
+    target: Command,
+    active: Command,
+    amp: f64,
+    step: i64,
+    last_t: f64,
+}
+
+impl Player {
+    /// A player standing in the walk's initial posture, commanded to stand.
+    pub fn new(walk: OmniWalk) -> Player {
+        Player {
+            walk,
+            target: Command::STOP,
+            active: Command::STOP,
+            amp: 0.0,
+            step: 0,
+            last_t: 0.0,
+        }
+    }
+
+    /// Commands `c` from now on; refused (the previous command kept) outside the walk's range.
+    pub fn command(&mut self, c: Command) -> Result<(), String> {
+        self.walk.settings.check_command(c)?;
+        self.target = c;
+        Ok(())
+    }
+
+    /// The command being played (after the rate limits).
+    pub fn active(&self) -> Command {
+        self.active
+    }
+
+    /// The command asked for.
+    pub fn target(&self) -> Command {
+        self.target
+    }
+
+    /// The amplitude factor (0 standing, 1 walking).
+    pub fn amplitude(&self) -> f64 {
+        self.amp
+    }
+
+    /// The joint targets at time `t` (s since walking started; called with increasing `t`).
+    pub fn targets(&mut self, t: f64) -> JointTargets {
+        let half = self.walk.gait.period() / 2.0;
+        let step = (t / half).floor() as i64;
+        while self.step < step {
+            self.step += 1;
+            self.advance(half);
+        }
+        let dt = (t - self.last_t).max(0.0);
+        self.last_t = t;
+        // Lower the amplitudes once the stride has stopped, raise them for any other command.
+        let stand = self.target.is_stop() && self.active.is_stop();
+        let ramp = (self.walk.gait.startup.ramp_steps * half).max(1e-9);
+        let goal = if stand { 0.0 } else { 1.0 };
+        let rate = dt / ramp;
+        self.amp = if goal > self.amp {
+            (self.amp + rate).min(goal)
+        } else {
+            (self.amp - rate).max(goal)
+        };
+        let s = self.walk.settings.scales(self.active);
+        self.walk.targets(t, s, self.amp)
+    }
+
+    /// One step boundary: the active command moves towards the target, each component by at most
+    /// its acceleration × `half` (s).
+    fn advance(&mut self, half: f64) {
+        let a = self.active.to_array();
+        let g = self.target.to_array();
+        let mut out = [0.0; 3];
+        for i in 0..3 {
+            let most = self.walk.settings.accel[i] * half;
+            out[i] = a[i] + (g[i] - a[i]).clamp(-most, most);
+        }
+        self.active = Command::from_array(out);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::preset;
+
+    fn walk() -> OmniWalk {
+        OmniWalk {
+            gait: preset("paper:robonova-cm-pso").unwrap().gait(),
+            settings: OmniSettings {
+                range: Range {
+                    forward: 0.3,
+                    backward: 0.15,
+                    lateral: 0.1,
+                    turn: 0.8,
+                },
+                stride_zero: 0.0,
+                backward_stride: 1.0,
+                lateral_roll: 0.1,
+                turn_stride: 0.5,
+                accel: [0.5, 0.5, 2.0],
+            },
+        }
+    }
+
+    #[test]
+    fn the_full_forward_command_is_the_straight_walk_bit_for_bit() {
+        let w = walk();
+        let s = w.settings.scales(Command {
+            vx: 0.3,
+            vy: 0.0,
+            wz: 0.0,
+        });
+        assert_eq!(s, [1.0, 0.0, 0.0]);
+        for k in 0..200 {
+            let t = k as f64 * 0.037;
+            assert_eq!(w.targets(t, s, 1.0), w.gait.targets_scaled(t, 1.0));
+        }
+    }
+
+    #[test]
+    fn targets_are_continuous_in_the_command() {
+        let w = walk();
+        let at = |c: Command| w.targets(1.234, w.settings.scales(c), 1.0);
+        for base in [
+            Command::STOP,
+            Command {
+                vx: 0.1,
+                vy: -0.05,
+                wz: 0.3,
+            },
+            Command {
+                vx: -0.1,
+                vy: 0.0,
+                wz: 0.0,
+            },
+        ] {
+            for i in 0..3 {
+                let mut a = base.to_array();
+                a[i] += 1e-7;
+                let (p, q) = (at(base), at(Command::from_array(a)));
+                let d = p
+                    .iter()
+                    .zip(&q)
+                    .map(|(x, y)| (x - y).abs())
+                    .fold(0.0, f64::max);
+                assert!(d < 1e-5, "component {i} at {base:?}: jump {d}");
+            }
+        }
+    }
+
+    #[test]
+    fn turning_in_place_swings_the_legs_against_each_other_and_sidestep_moves_both_feet() {
+        let w = walk();
+        let oh = w.gait.params.get(Param::Oh);
+        let t = 2.0 + 0.25 * w.gait.period();
+        let turn = w.targets(t, [0.0, 0.0, 1.0], 1.0);
+        let straight = w.gait.targets_scaled(t, 1.0);
+        // Left swing × 0.5, right × −0.5.
+        assert!(((turn[0] - oh) - 0.5 * (straight[0] - oh)).abs() < 1e-12);
+        assert!(((turn[6] - oh) + 0.5 * (straight[6] - oh)).abs() < 1e-12);
+        // Soles parallel: hip + knee + ankle pitch unchanged.
+        for o in [0, 6] {
+            let sum = |c: &JointTargets| c[o] + c[o + 1] + c[o + 2];
+            assert!((sum(&turn) - sum(&straight)).abs() < 1e-12);
+        }
+        let side = w.targets(t, [0.0, 1.0, 0.0], 1.0);
+        let none = w.targets(t, [0.0, 0.0, 0.0], 1.0);
+        for o in [0, 6] {
+            let d = side[o + 3] - none[o + 3];
+            assert!((0.0..=0.1 + 1e-12).contains(&d));
+            assert!((side[o + 4] - none[o + 4] + d).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn the_player_obeys_the_rate_limits_stops_stands_and_restarts() {
+        let w = walk();
+        let half = w.gait.period() / 2.0;
+        let mut p = Player::new(w);
+        p.command(Command {
+            vx: 0.3,
+            vy: 0.0,
+            wz: 0.8,
+        })
+        .unwrap();
+        let dt = 0.01;
+        let mut last = p.active();
+        let mut t = 0.0;
+        while t < 6.0 {
+            p.targets(t);
+            let a = p.active();
+            assert!((a.vx - last.vx).abs() <= 0.5 * half + 1e-12);
+            assert!((a.wz - last.wz).abs() <= 2.0 * half + 1e-12);
+            last = a;
+            t += dt;
+        }
+        assert_eq!(p.active().vx, 0.3);
+        assert_eq!(p.amplitude(), 1.0);
+        p.command(Command::STOP).unwrap();
+        while t < 12.0 {
+            p.targets(t);
+            t += dt;
+        }
+        assert!(p.active().is_stop());
+        assert_eq!(p.amplitude(), 0.0);
+        // Standing is the initial posture.
+        assert_eq!(p.targets(t), w.gait.initial_posture());
+        p.command(Command {
+            vx: -0.1,
+            vy: 0.05,
+            wz: 0.0,
+        })
+        .unwrap();
+        for _ in 0..300 {
+            p.targets(t);
+            t += dt;
+        }
+        assert!(p.amplitude() == 1.0 && p.active().vx == -0.1);
+    }
+
+    #[test]
+    fn commands_outside_the_range_are_refused_naming_the_component() {
+        let mut p = Player::new(walk());
+        let e = p
+            .command(Command {
+                vx: 0.5,
+                vy: 0.0,
+                wz: 0.0,
+            })
+            .unwrap_err();
+        assert_eq!(
+            e,
+            "vx = 0.5: must be in [-0.15, 0.3] m/s (the walk's range)"
+        );
+        assert!(
+            p.command(Command {
+                vx: 0.0,
+                vy: f64::NAN,
+                wz: 0.0
+            })
+            .is_err()
+        );
+        assert!(p.target().is_stop());
+        let mut bad = walk().settings;
+        bad.range.turn = 0.0;
+        assert!(bad.check().unwrap_err().starts_with("range.turn = 0"));
+    }
+}
+
+/// An omni walk file (JSON): the straight walk (a gait file's object, or a preset's name) and
+/// the command settings, with optional description and provenance.
+///
+/// ```json
+/// {"walk": "learned:t1",
+///  "omni": {"range": {"forward": 0.55, "backward": 0.2, "lateral": 0.1, "turn": 0.5},
+///           "backward_stride": 0.6, "lateral_roll": 0.08, "turn_stride": 0.6,
+///           "accel": [0.5, 0.5, 1.5]}}
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct OmniFile {
+    /// The straight walk.
+    pub walk: crate::GaitFile,
+    /// The command settings.
+    pub omni: OmniSettings,
+    /// Free text.
+    pub description: Option<String>,
+    /// Where it came from, free-form JSON.
+    pub provenance: Option<serde_json::Value>,
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct OmniWire {
+    walk: serde_json::Value,
+    omni: OmniSettings,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    description: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    provenance: Option<serde_json::Value>,
+}
+
+impl OmniFile {
+    /// Parses an omni walk file's text; the error names the field.
+    pub fn from_json(text: &str) -> Result<OmniFile, String> {
+        let de = &mut serde_json::Deserializer::from_str(text);
+        let wire: OmniWire = serde_path_to_error::deserialize(de).map_err(|e| {
+            let at = e.path().to_string();
+            let inner = e.into_inner().to_string();
+            let inner = inner
+                .split(" at line ")
+                .next()
+                .unwrap_or(&inner)
+                .to_string();
+            if at.is_empty() || at == "." {
+                inner
+            } else {
+                format!("field '{at}': {inner}")
+            }
+        })?;
+        let walk = match &wire.walk {
+            serde_json::Value::String(name) => crate::preset(name).ok_or_else(|| {
+                format!("field 'walk': '{name}' is not a preset (a walk file's object goes inline)")
+            })?,
+            v => crate::GaitFile::from_json(&v.to_string()).map_err(|e| format!("walk: {e}"))?,
+        };
+        walk.check().map_err(|e| format!("walk: {e}"))?;
+        wire.omni.check().map_err(|e| format!("omni.{e}"))?;
+        Ok(OmniFile {
+            walk,
+            omni: wire.omni,
+            description: wire.description,
+            provenance: wire.provenance,
+        })
+    }
+
+    /// The file's JSON.
+    pub fn to_json(&self) -> serde_json::Value {
+        serde_json::to_value(OmniWire {
+            walk: self.walk.to_json(),
+            omni: self.omni,
+            description: self.description.clone(),
+            provenance: self.provenance.clone(),
+        })
+        .expect("plain data")
+    }
+
+    /// The walk to play.
+    pub fn omni_walk(&self) -> OmniWalk {
+        OmniWalk {
+            gait: self.walk.gait(),
+            settings: self.omni,
+        }
+    }
+}

@@ -1,0 +1,281 @@
+//! `tfswalk omni learn`: an omni walk made from a straight one by measurement. Each term's scale
+//! (the backward stride, the sidestep's hip roll, the differential stride of turning) is tried at
+//! a few candidate values, each held as a full command for a few seconds in several noisy trials;
+//! the largest value whose trials all stay up gives the term, and the speed measured at it
+//! becomes the walk's range (what the full command achieves). The straight walk's own speed is
+//! the forward range.
+
+use crate::protocol::ProtocolSpec;
+use crate::walks::{load_gait, load_robot};
+use anyhow::{Result, bail};
+use gait::omni::{Command, OmniFile, OmniSettings, OmniWalk, Range};
+use serde::{Deserialize, Serialize};
+use sim::Evaluator;
+use sim::course::{GoTo, Step};
+use std::sync::Arc;
+
+/// What `omni learn` measures with.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LearnConfig {
+    /// A bundled robot or a robot description .toml.
+    pub robot: String,
+    /// The straight walk (preset or gait file); default `learned:<robot>`.
+    pub walk: Option<String>,
+    /// Trials per candidate.
+    pub trials: usize,
+    /// Seconds each candidate's command is held.
+    pub seconds: f64,
+    /// Seed of the trials' noise.
+    pub seed: u64,
+    /// Worker threads (0 = one per core).
+    pub threads: usize,
+    /// The protocol (noise, pushes).
+    pub protocol: ProtocolSpec,
+}
+
+impl Default for LearnConfig {
+    fn default() -> Self {
+        LearnConfig {
+            robot: "robonova".into(),
+            walk: None,
+            trials: 5,
+            seconds: 8.0,
+            seed: 1,
+            threads: 0,
+            protocol: ProtocolSpec::default(),
+        }
+    }
+}
+
+/// One candidate measured.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Trial {
+    /// The term ("forward", "stepping", "backward", "lateral", "turn").
+    pub term: &'static str,
+    /// The candidate scale.
+    pub value: f64,
+    /// Mean achieved (vx, vy, wz) over the command's second half, of the trials that stayed up.
+    pub achieved: [f64; 3],
+    /// Trials that fell.
+    pub falls: usize,
+}
+
+/// Candidate values of each term (the backward ones: b, the negated stride at full backward
+/// speed; 0 steps with no swing, which already walks backwards on the robots here).
+const BACKWARD: [f64; 5] = [0.6, 0.4, 0.2, 0.1, 0.0];
+const LATERAL: [f64; 4] = [0.16, 0.12, 0.08, 0.04];
+const TURN: [f64; 4] = [1.0, 0.75, 0.5, 0.25];
+
+/// Learns an omni walk; `progress` hears of each candidate measured.
+pub fn learn(
+    config: &LearnConfig,
+    mut progress: impl FnMut(&Trial),
+) -> Result<(OmniFile, Vec<Trial>)> {
+    crate::limits::trials("--trials", config.trials)?;
+    crate::limits::seconds("--seconds", config.seconds, false)?;
+    let robot = Arc::new(load_robot(&config.robot)?);
+    let walk_name = config
+        .walk
+        .clone()
+        .unwrap_or_else(|| format!("learned:{}", robot.name()));
+    let base = load_gait(&walk_name)?;
+    let ev = Evaluator::new(robot.clone(), config.protocol.resolve()?, config.threads);
+    // Provisional settings: every range 1, so a command is its scale.
+    let unit = OmniSettings {
+        range: Range {
+            forward: 1.0,
+            backward: 1.0,
+            lateral: 1.0,
+            turn: 1.0,
+        },
+        stride_zero: 0.0,
+        backward_stride: 1.0,
+        lateral_roll: 0.0,
+        turn_stride: 0.0,
+        accel: [100.0, 100.0, 100.0],
+    };
+    let mut trials = Vec::new();
+    let mut measure = |term: &'static str, value: f64, settings: OmniSettings, c: Command| {
+        let walk = OmniWalk {
+            gait: base.gait(),
+            settings,
+        };
+        let steps = [Step::Drive {
+            command: c,
+            seconds: config.seconds,
+        }];
+        let res = ev.course(&walk, &steps, &GoTo::default(), config.trials, config.seed);
+        let up: Vec<[f64; 3]> = res
+            .iter()
+            .filter(|(r, _)| r.completed)
+            .filter_map(|(r, _)| r.steps.first().and_then(|s| s.achieved))
+            .collect();
+        let n = up.len().max(1) as f64;
+        let achieved = [0, 1, 2].map(|k| up.iter().map(|a| a[k]).sum::<f64>() / n);
+        let t = Trial {
+            term,
+            value,
+            achieved,
+            falls: res.len() - up.len(),
+        };
+        progress(&t);
+        trials.push(t);
+        t
+    };
+    let fwd = measure(
+        "forward",
+        1.0,
+        unit,
+        Command {
+            vx: 1.0,
+            vy: 0.0,
+            wz: 0.0,
+        },
+    );
+    if fwd.falls > 0 || fwd.achieved[0] <= 0.0 {
+        bail!(
+            "{walk_name} does not walk forward steadily on {} ({} of {} trials fell, {:.3} m/s): \
+             an omni walk needs a straight walk that does",
+            robot.name(),
+            fwd.falls,
+            config.trials,
+            fwd.achieved[0]
+        );
+    }
+    // Stepping with no swing: its drift sets the stride that steps in place.
+    let still = measure(
+        "stepping",
+        0.0,
+        unit,
+        Command {
+            vx: 1e-9,
+            vy: 0.0,
+            wz: 0.0,
+        },
+    );
+    if still.falls > 0 {
+        bail!(
+            "{walk_name} on {}: stepping in place falls ({} of {} trials)",
+            robot.name(),
+            still.falls,
+            config.trials
+        );
+    }
+    let (v0, v1) = (still.achieved[0], fwd.achieved[0]);
+    let zero = (-v0 / (v1 - v0)).clamp(-0.9, 0.9);
+    let unit = OmniSettings {
+        stride_zero: zero,
+        ..unit
+    };
+    // The largest candidate whose trials all stayed up and moved the right way.
+    let pick = |found: Option<Trial>, what: &str| -> Result<Trial> {
+        found.ok_or_else(|| {
+            anyhow::anyhow!(
+                "{walk_name} on {}: no {what} candidate stayed up in all {} trials",
+                robot.name(),
+                config.trials
+            )
+        })
+    };
+    let mut back = None;
+    for b in BACKWARD {
+        let t = measure(
+            "backward",
+            b,
+            OmniSettings {
+                backward_stride: b,
+                ..unit
+            },
+            Command {
+                vx: -1.0,
+                vy: 0.0,
+                wz: 0.0,
+            },
+        );
+        if t.falls == 0 && t.achieved[0] < 0.0 {
+            back = Some(t);
+            break;
+        }
+    }
+    let back = pick(back, "backward")?;
+    let mut side = None;
+    for l in LATERAL {
+        let t = measure(
+            "lateral",
+            l,
+            OmniSettings {
+                lateral_roll: l,
+                ..unit
+            },
+            Command {
+                vx: 0.0,
+                vy: 1.0,
+                wz: 0.0,
+            },
+        );
+        if t.falls == 0 && t.achieved[1].abs() > 0.005 {
+            side = Some(t);
+            break;
+        }
+    }
+    let side = pick(side, "sidestep")?;
+    let mut turn = None;
+    for k in TURN {
+        let t = measure(
+            "turn",
+            k,
+            OmniSettings {
+                turn_stride: k,
+                ..unit
+            },
+            Command {
+                vx: 0.0,
+                vy: 0.0,
+                wz: 1.0,
+            },
+        );
+        if t.falls == 0 && t.achieved[2].abs() > 0.02 {
+            turn = Some(t);
+            break;
+        }
+    }
+    let turn = pick(turn, "turning")?;
+    let range = Range {
+        forward: fwd.achieved[0],
+        backward: -back.achieved[0],
+        lateral: side.achieved[1].abs(),
+        turn: turn.achieved[2].abs(),
+    };
+    let settings = OmniSettings {
+        range,
+        stride_zero: zero,
+        backward_stride: back.value,
+        lateral_roll: side.value * side.achieved[1].signum(),
+        turn_stride: turn.value * turn.achieved[2].signum(),
+        // Sideways and turning: the whole range in a second; forward and back in four (a fast
+        // walk that stops in a second falls: measured on the Nao, courses/mixed.toml fell 10 of
+        // 10 from 0.41 m/s with 0.81 m/s², 0 of 6 with 0.2 m/s²).
+        accel: [range.forward / 4.0, range.lateral, range.turn],
+    };
+    settings.check().map_err(anyhow::Error::msg)?;
+    let file = OmniFile {
+        walk: base,
+        omni: settings,
+        description: Some(format!(
+            "omni walk of {} on {}: measured by tfswalk omni learn",
+            walk_name,
+            robot.name()
+        )),
+        provenance: Some(serde_json::json!({
+            "command": format!(
+                "tfswalk omni learn --robot {} --walk {walk_name} --trials {} --seconds {} --seed {}",
+                config.robot, config.trials, config.seconds, config.seed
+            ),
+            "commit": crate::commit(),
+            "config": config,
+            "measured": trials,
+        })),
+    };
+    Ok((file, trials))
+}

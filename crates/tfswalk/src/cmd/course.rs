@@ -1,0 +1,192 @@
+//! `tfswalk course` (a course played by a commanded walk) and `tfswalk omni learn` (a commanded
+//! walk made from a straight one).
+
+use super::protocol::ProtocolArgs;
+use anyhow::Result;
+use clap::{Args, Subcommand};
+use serde_json::json;
+use sim::course::Step;
+use std::path::PathBuf;
+use study::course::{CourseConfig, course, course_chart};
+
+/// `tfswalk course` flags.
+#[derive(Args, Clone)]
+pub struct CourseArgs {
+    /// Robot: a bundled name or a robot description .toml.
+    #[arg(long, default_value = "robonova")]
+    pub robot: String,
+    /// The commanded walk: a preset (omni:<robot>) or an omni walk file (tfswalk omni learn).
+    #[arg(long)]
+    pub walk: String,
+    /// The course file (TOML: [[step]]s of commands with seconds, or goto waypoints; or
+    /// [random]); see courses/.
+    #[arg(long)]
+    pub course: PathBuf,
+    /// Trials (each with its own noise: trial r of seed s from stream (s, 0, r)).
+    #[arg(long, default_value_t = 1)]
+    pub trials: usize,
+    /// Seed of the trials' noise.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Worker threads (0 = one per core).
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+    /// Write the X-Y chart of the paths over the planned one here (PATH.png and PATH.svg).
+    #[arg(long, value_name = "PATH")]
+    pub plot: Option<PathBuf>,
+    /// Print the summary as JSON.
+    #[arg(long)]
+    pub json: bool,
+    #[command(flatten)]
+    pub protocol: ProtocolArgs,
+}
+
+fn describe(s: &Step) -> String {
+    match s {
+        Step::Drive {
+            command: c,
+            seconds,
+        } => format!(
+            "vx {:+.2} vy {:+.2} wz {:+.2} for {seconds:.1} s",
+            c.vx, c.vy, c.wz
+        ),
+        Step::Goto { x, y, heading, .. } => format!("go to ({x:.2}, {y:.2}) heading {heading:+.2}"),
+    }
+}
+
+/// Runs `tfswalk course`.
+pub fn run(a: CourseArgs) -> Result<()> {
+    let config = CourseConfig {
+        robot: a.robot.clone(),
+        walk: a.walk.clone(),
+        course: a.course.clone(),
+        trials: a.trials,
+        seed: a.seed,
+        threads: a.threads,
+        protocol: a.protocol.spec(),
+    };
+    let r = course(&config)?;
+    let mut files = Vec::new();
+    if let Some(base) = &a.plot {
+        let title = format!("{} on {}: {}", a.walk, r.robot, a.course.display());
+        files.extend(course_chart(&title, &r).write(base)?);
+    }
+    let s = &r.summary;
+    if a.json {
+        println!(
+            "{}",
+            json!({
+                "robot": r.robot, "walk": a.walk, "course": a.course, "summary": s,
+                "trials": r.results.iter().map(|(t, _)| json!({
+                    "completed": t.completed, "time": t.time, "fell": t.fell,
+                    "unstable": t.unstable, "path_rms": t.path_rms, "heading_rms": t.heading_rms,
+                    "steps": t.steps,
+                })).collect::<Vec<_>>(),
+                "plots": files,
+            })
+        );
+        return Ok(());
+    }
+    println!(
+        "{} on {}, {}: {} trials, {} completed, {} fell; time {}; path RMS {:.3} m, heading RMS \
+         {:.3} rad",
+        a.walk,
+        r.robot,
+        a.course.display(),
+        s.trials,
+        s.completed,
+        s.falls,
+        s.time_mean.map_or("-".to_string(), |t| format!("{t:.1} s")),
+        s.path_rms_mean,
+        s.heading_rms_mean
+    );
+    for (i, st) in s.steps.iter().enumerate() {
+        let extra = match (st.achieved, st.tracking_error) {
+            (Some(v), Some(e)) => format!(
+                "  achieved {:+.2} {:+.2} {:+.2}  |error| {:.2} {:.2} {:.2}",
+                v[0], v[1], v[2], e[0], e[1], e[2]
+            ),
+            _ => String::new(),
+        };
+        println!(
+            "  step {:2}: {:40} done {}/{}{extra}",
+            i + 1,
+            describe(&st.step),
+            st.done,
+            s.trials
+        );
+    }
+    for f in files {
+        println!("wrote {}", f.display());
+    }
+    Ok(())
+}
+
+/// `tfswalk omni` subcommands.
+#[derive(Subcommand)]
+pub enum OmniCmd {
+    /// Make a commanded walk from a straight one by measurement: the backward stride, the
+    /// sidestep's hip roll and the turning stride tried at candidate values (several noisy
+    /// trials each), the largest that stays up kept, the speeds measured becoming its range.
+    Learn(LearnArgs),
+}
+
+/// `tfswalk omni learn` flags.
+#[derive(Args, Clone)]
+pub struct LearnArgs {
+    /// Robot: a bundled name or a robot description .toml.
+    #[arg(long, default_value = "robonova")]
+    pub robot: String,
+    /// The straight walk (a preset or gait file); default learned:<robot>.
+    #[arg(long)]
+    pub walk: Option<String>,
+    /// Trials per candidate.
+    #[arg(long, default_value_t = 5)]
+    pub trials: usize,
+    /// Seconds each candidate's command is held.
+    #[arg(long, default_value_t = 8.0)]
+    pub seconds: f64,
+    /// Seed of the trials' noise.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Worker threads (0 = one per core).
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+    /// Where to write the omni walk file (JSON).
+    #[arg(long, default_value = "omni.json")]
+    pub out: PathBuf,
+    #[command(flatten)]
+    pub protocol: ProtocolArgs,
+}
+
+/// Runs `tfswalk omni`.
+pub fn run_omni(c: OmniCmd) -> Result<()> {
+    let OmniCmd::Learn(a) = c;
+    let config = study::omni::LearnConfig {
+        robot: a.robot.clone(),
+        walk: a.walk.clone(),
+        trials: a.trials,
+        seconds: a.seconds,
+        seed: a.seed,
+        threads: a.threads,
+        protocol: a.protocol.spec(),
+    };
+    let (file, _) = study::omni::learn(&config, |t| {
+        eprintln!(
+            "{:8} {:5.2}: achieved vx {:+.3} vy {:+.3} wz {:+.3}, falls {}/{}",
+            t.term, t.value, t.achieved[0], t.achieved[1], t.achieved[2], t.falls, a.trials
+        )
+    })?;
+    let text = serde_json::to_string_pretty(&file.to_json())? + "\n";
+    study::write_atomic(&a.out, &text)?;
+    let r = file.omni.range;
+    println!(
+        "wrote {}: forward {:.3} m/s, backward {:.3} m/s, sideways {:.3} m/s, turning {:.3} rad/s",
+        a.out.display(),
+        r.forward,
+        r.backward,
+        r.lateral,
+        r.turn
+    );
+    Ok(())
+}

@@ -1,0 +1,207 @@
+//! `tfswalk course` and `tfswalk omni learn` end to end: the shipped Nao omni walk through the
+//! shipped courses, a walk learned from scratch, and bad course files.
+use std::path::{Path, PathBuf};
+
+mod common;
+use common::{ok, tfswalk};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn course(name: &str) -> String {
+    root().join("courses").join(name).display().to_string()
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("tfswalk-course-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn json(text: &str) -> serde_json::Value {
+    serde_json::from_str(text.trim().lines().last().unwrap()).unwrap()
+}
+
+#[test]
+fn the_nao_omni_walk_plays_the_mixed_course_and_tracks_its_commands() {
+    let dir = tmp("mixed");
+    let plot = dir.join("xy");
+    let out = ok(&[
+        "course",
+        "--robot",
+        "nao",
+        "--walk",
+        "omni:nao",
+        "--course",
+        &course("mixed.toml"),
+        "--trials",
+        "3",
+        "--json",
+        "--plot",
+        plot.to_str().unwrap(),
+    ]);
+    let v = json(&out);
+    let s = &v["summary"];
+    assert_eq!(s["trials"], 3);
+    assert_eq!(s["completed"], 3, "{s}");
+    assert_eq!(s["falls"], 0);
+    let steps = s["steps"].as_array().unwrap();
+    assert_eq!(steps.len(), 7);
+    // Forward, then sideways left and right: each moves the way it is told.
+    let achieved = |i: usize, k: usize| steps[i]["achieved"][k].as_f64().unwrap();
+    assert!(achieved(0, 0) > 0.2, "{}", steps[0]);
+    assert!(
+        achieved(1, 1) > 0.05 && achieved(2, 1) < -0.05,
+        "{}",
+        steps[1]
+    );
+    // Standing still: no motion.
+    assert!(achieved(5, 0).abs() < 0.02 && achieved(5, 1).abs() < 0.02);
+    assert!(dir.join("xy.png").exists() && dir.join("xy.svg").exists());
+    // The same seed gives the same trials.
+    let again = json(&ok(&[
+        "course",
+        "--robot",
+        "nao",
+        "--walk",
+        "omni:nao",
+        "--course",
+        &course("mixed.toml"),
+        "--trials",
+        "3",
+        "--json",
+        "--plot",
+        plot.to_str().unwrap(),
+    ]));
+    assert_eq!(v["trials"], again["trials"]);
+}
+
+#[test]
+fn every_shipped_course_parses_and_plays() {
+    for c in ["square.toml", "slalom.toml", "mixed.toml", "random.toml"] {
+        let v = json(&ok(&[
+            "course",
+            "--robot",
+            "nao",
+            "--walk",
+            "omni:nao",
+            "--course",
+            &course(c),
+            "--json",
+        ]));
+        assert_eq!(v["summary"]["trials"], 1, "{c}");
+        assert!(v["trials"][0]["time"].as_f64().unwrap() > 0.5, "{c}: {v}");
+    }
+}
+
+#[test]
+fn omni_learn_measures_a_walk_that_course_accepts() {
+    let dir = tmp("learn");
+    let out = dir.join("omni.json");
+    let text = ok(&[
+        "omni",
+        "learn",
+        "--robot",
+        "nao",
+        "--trials",
+        "2",
+        "--seconds",
+        "4",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(text.contains("forward"), "{text}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let r = &v["omni"]["range"];
+    assert!(r["forward"].as_f64().unwrap() > 0.3, "{r}");
+    for k in ["backward", "lateral", "turn"] {
+        assert!(r[k].as_f64().unwrap() > 0.0, "{k}: {r}");
+    }
+    assert!(
+        v["provenance"]["command"]
+            .as_str()
+            .unwrap()
+            .starts_with("tfswalk omni learn")
+    );
+    ok(&[
+        "course",
+        "--robot",
+        "nao",
+        "--walk",
+        out.to_str().unwrap(),
+        "--course",
+        &course("mixed.toml"),
+    ]);
+}
+
+#[test]
+fn bad_courses_and_walks_fail_with_one_clear_line() {
+    let dir = tmp("bad");
+    let write = |name: &str, text: &str| {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p.display().to_string()
+    };
+    let fails = |args: &[&str], needle: &str| {
+        let o = tfswalk(args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && !err.contains("panicked"), "{err}");
+        assert!(err.contains(needle), "'{err}' lacks '{needle}'");
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+    };
+    let walk = ["course", "--robot", "nao", "--walk", "omni:nao", "--course"];
+    let fast = write("fast.toml", "[[step]]\nvx = 9\nseconds = 2\n");
+    fails(
+        &[&walk[..], &[fast.as_str()]].concat(),
+        "fast.toml: step 1: vx = 9: must be in [",
+    );
+    let typo = write("typo.toml", "[[step]]\nvx = 0.1\nsecond = 2\n");
+    fails(
+        &[&walk[..], &[typo.as_str()]].concat(),
+        "typo.toml:3: unknown field `second`",
+    );
+    let neg = write("neg.toml", "[[step]]\nwz = 0.1\nseconds = -1\n");
+    fails(
+        &[&walk[..], &[neg.as_str()]].concat(),
+        "step 1: seconds = -1: must be in (0, 3600] s",
+    );
+    let rel = write(
+        "rel.toml",
+        "relative = true\n[[step]]\nvy = 1.5\nseconds = 1\n",
+    );
+    fails(
+        &[&walk[..], &[rel.as_str()]].concat(),
+        "vy = 1.5: must be in [-1, 1]",
+    );
+    fails(
+        &[
+            "course",
+            "--robot",
+            "nao",
+            "--walk",
+            "omni:nosuch",
+            "--course",
+            &course("mixed.toml"),
+        ],
+        "walk 'omni:nosuch' is neither an omni walk file nor a preset (presets: omni:nao",
+    );
+    let bad_walk = write(
+        "w.json",
+        "{\"walk\": \"learned:nao\", \"omni\": {\"range\": {\"forward\": 0.5, \"backward\": 0.1, \"lateral\": 0.1, \"turn\": -1}, \"backward_stride\": 0.1, \"lateral_roll\": 0.1, \"turn_stride\": 0.3, \"accel\": [1, 1, 1]}}",
+    );
+    fails(
+        &[
+            "course",
+            "--robot",
+            "nao",
+            "--walk",
+            &bad_walk,
+            "--course",
+            &course("mixed.toml"),
+        ],
+        "omni.range.turn = -1: must be a number in (0, 100]",
+    );
+}
