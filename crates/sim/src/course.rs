@@ -765,8 +765,8 @@ mod tests {
         }
         let t = reached_at.expect("reached");
         assert!(t < 20.0, "{t}");
-        assert!((pose[0] - 2.0).hypot(pose[1] + 1.0) < 0.15);
-        assert!(wrap(pose[2] - 1.0).abs() < 0.2);
+        assert!((pose[0] - 2.0).hypot(pose[1] + 1.0) < g.tolerance);
+        assert!(wrap(pose[2] - 1.0).abs() < g.heading_tolerance);
     }
 
     #[test]
