@@ -91,7 +91,7 @@ impl<'a, M: ModelType> MujocoPlant<'a, M> {
             delay: Delay::new(dr.map_or(0, |d| d.latency)),
             command_delay: Delay::new(robot.spec.command_delay as usize),
             motors: VelocityMotors::default(),
-            drives: robot.actuated.iter().map(|a| (a.actuator, a.dof)).collect(),
+            drives: robot.drives(),
             ctrl: vec![0.0; robot.actuated.len()],
             weight: robot.mass() * 9.81,
             push_left: 0,

@@ -605,7 +605,7 @@ pub fn replay(
         .map(|d| log.rows[k0.saturating_sub(delay - d)].v)
         .collect();
     let mut motors = crate::servo::VelocityMotors::default();
-    let drives: Vec<(usize, usize)> = robot.actuated.iter().map(|a| (a.actuator, a.dof)).collect();
+    let drives = robot.drives();
     let mut velocity = vec![0.0; robot.actuated.len()];
     for k in k0..log.rows.len() - 1 {
         let row = &log.rows[k];

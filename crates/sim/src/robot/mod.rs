@@ -256,6 +256,11 @@ impl Robot {
         self.model.body_mass().iter().sum()
     }
 
+    /// Each actuated joint's (actuator index, dof address): what the velocity motors drive.
+    pub fn drives(&self) -> Vec<(usize, usize)> {
+        self.actuated.iter().map(|a| (a.actuator, a.dof)).collect()
+    }
+
     /// Hinge/slide degrees of freedom (excluding a floating base).
     pub fn dof(&self) -> usize {
         let nv = self.model.ffi().nv as usize;
