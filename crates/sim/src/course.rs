@@ -22,7 +22,7 @@
 //! share of the walk's range drawn from, default 1): a new uniformly drawn command every `every`
 //! seconds.
 
-use crate::episode::{Plant, noisy_targets, settle_drift};
+use crate::episode::{Plant, act, settle_drift};
 use crate::experiment::{ExperimentConfig, Trajectory};
 use crate::noise::uniform;
 use crate::robot::Robot;
@@ -489,18 +489,14 @@ pub fn run_course<P: Plant>(
     // Settling.
     for tick in 0..settle_ticks {
         let cmd = gait.settling_targets(&rest_gait, tick as f64 * period);
-        noisy_targets(
+        let sensed = act(
+            plant,
             robot,
             &cmd,
-            plant.offsets(),
             noise.actuator_sd,
-            rng,
-            &mut targets,
-        );
-        let sensed = plant.actuate(
-            &targets,
             false,
             rng,
+            &mut targets,
             log.as_deref_mut().map(|l| &mut l.ctrl),
         )?;
         if sensed.diverged || robot.spec.fall.fallen(sensed.pos[2], sensed.up) {
@@ -556,16 +552,16 @@ pub fn run_course<P: Plant>(
             // The controller's command is within range by construction; a script's was checked.
             let _ = player.command(command);
             let cmd = player.targets(t);
-            noisy_targets(
+            let sensed = act(
+                plant,
                 robot,
                 &cmd,
-                plant.offsets(),
                 noise.actuator_sd,
+                true,
                 rng,
                 &mut targets,
-            );
-            let sensed =
-                plant.actuate(&targets, true, rng, log.as_deref_mut().map(|l| &mut l.ctrl))?;
+                log.as_deref_mut().map(|l| &mut l.ctrl),
+            )?;
             t += period;
             let (p, q) = (sensed.pos, sensed.quat);
             if let Some(log) = log.as_deref_mut() {

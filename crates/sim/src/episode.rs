@@ -127,6 +127,24 @@ pub fn noisy_targets(
     }
 }
 
+/// One control tick on `plant`: the gait command `cmd` as noisy actuator targets
+/// ([`noisy_targets`], written into `targets`), applied for one period. The walk task and the
+/// course runner both step their plants here.
+#[allow(clippy::too_many_arguments)]
+pub fn act<P: Plant>(
+    plant: &mut P,
+    robot: &Robot,
+    cmd: &JointTargets,
+    actuator_sd: f64,
+    walking: bool,
+    rng: &mut ChaCha8Rng,
+    targets: &mut [f64],
+    ctrl_log: Option<&mut Vec<Vec<f64>>>,
+) -> Result<Sensed, P::Error> {
+    noisy_targets(robot, cmd, plant.offsets(), actuator_sd, rng, targets);
+    plant.actuate(targets, walking, rng, ctrl_log)
+}
+
 /// Runs one run of the protocol `cfg` of `gait` on `plant` (the robot `robot`), with the noise
 /// of `rng`, logging the torso and joints when `log` is given.
 pub fn run_episode<P: Plant>(
@@ -174,18 +192,14 @@ pub fn run_episode<P: Plant>(
             let (_, q) = plant.torso()?;
             h.apply(&gait, gait::steer::yaw_of(q), period, &mut cmd);
         }
-        noisy_targets(
+        let sensed = act(
+            plant,
             robot,
             &cmd,
-            plant.offsets(),
             noise.actuator_sd,
-            rng,
-            &mut targets,
-        );
-        let sensed = plant.actuate(
-            &targets,
             walking,
             rng,
+            &mut targets,
             log.as_deref_mut().map(|l| &mut l.ctrl),
         )?;
         let p = sensed.pos;
