@@ -97,5 +97,6 @@ fn _tfswalk(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run::optimize, m)?)?;
     m.add_function(wrap_pyfunction!(run::worker_config, m)?)?;
     m.add_function(wrap_pyfunction!(run::replay, m)?)?;
+    m.add_function(wrap_pyfunction!(run::course, m)?)?;
     Ok(())
 }

@@ -200,3 +200,21 @@ pub fn replay(
     });
     Ok(result.py()?.to_string())
 }
+
+/// Plays the course of `config_json` (a `tfswalk course` config: robot, walk, course, trials,
+/// seed, threads, protocol) with a commanded walk; returns the summary and each trial's result
+/// (its path in the start frame included) as JSON text.
+#[pyfunction]
+pub fn course(py: Python<'_>, config_json: &str) -> PyResult<String> {
+    let config: study::course::CourseConfig =
+        study::config::parse_json("course", config_json).py()?;
+    let result = py.detach(|| -> anyhow::Result<serde_json::Value> {
+        let r = study::course::course(&config)?;
+        Ok(serde_json::json!({
+            "robot": r.robot,
+            "summary": r.summary,
+            "trials": r.results.iter().map(|(t, _)| t).collect::<Vec<_>>(),
+        }))
+    });
+    Ok(result.py()?.to_string())
+}

@@ -185,3 +185,14 @@ def test_replay_writes_a_page(tmp_path):
     assert r["lanes"][0]["gait"] and not r["lanes"][0]["fell"]
     with pytest.raises(ValueError, match="must end in .html, .gif or .mp4"):
         tfswalk.replay("learned:robonova", tmp_path / "w.txt")
+
+
+def test_a_course_from_python_equals_the_command_lines():
+    path = str(ROOT / "courses" / "mixed.toml")
+    r = tfswalk.course(path, robot="nao", walk="omni:nao", trials=2)
+    c = cli_json("course", "--robot", "nao", "--walk", "omni:nao", "--course", path, "--trials", "2")
+    assert r["summary"] == c["summary"]
+    assert r["summary"]["completed"] == 2
+    assert len(r["trials"][0]["path"]) > 100
+    with pytest.raises(ValueError, match="neither an omni walk file nor a preset"):
+        tfswalk.course(path, robot="nao", walk="omni:nosuch")

@@ -13,6 +13,7 @@ library behind Python classes and functions:
 * :func:`optimize` — a whole run as ``tfswalk optimize`` makes it: its directory, checkpoints,
   resume and report.
 * :func:`replay` — a walk filmed as a 3D HTML page or a video.
+* :func:`course` — a course (commands, waypoints, random commands) played by a commanded walk.
 * :mod:`tfswalk.distributed` — a run whose batches are evaluated on a Dask cluster.
 
 Errors are ``ValueError`` with the command line's message (naming the field, value and range).
@@ -39,6 +40,7 @@ __all__ = [
     "optimize",
     "run_config",
     "replay",
+    "course",
     "__version__",
 ]
 
@@ -146,3 +148,25 @@ def replay(
         gaits = [gaits]
     c = {"robot": robot, "gaits": [os.fspath(g) for g in gaits], **fields}
     return json.loads(_tfswalk.replay(json.dumps(c), os.fspath(out), width, height))
+
+
+def course(
+    course: str | os.PathLike,
+    *,
+    robot: str = "robonova",
+    walk: str = "omni:nao",
+    trials: int = 1,
+    seed: int = 1,
+    **fields: Any,
+) -> dict:
+    """Plays a course file with a commanded (omni) walk, as ``tfswalk course`` does: ``walk`` is
+    a preset (``omni:nao``) or an omni walk file (``tfswalk omni learn``); ``fields`` are
+    ``threads`` and ``protocol`` (``{"file": ..., "randomize": ..., "no_push": ...}``).
+
+    Returns a dict: ``robot``, ``summary`` (trials, completed, falls, time_mean, path_rms_mean,
+    heading_rms_mean, per-step achieved velocity and tracking error) and ``trials`` (each with
+    its steps and its path, (x, y, heading) in the start frame, one per control period).
+    """
+    c = {"robot": robot, "walk": walk, "course": os.fspath(course), "trials": trials,
+         "seed": seed, **fields}
+    return json.loads(_tfswalk.course(json.dumps(c)))
