@@ -169,78 +169,54 @@ pub fn learn(
         ..unit
     };
     // The largest candidate whose trials all stayed up and moved the right way.
-    let pick = |found: Option<Trial>, what: &str| -> Result<Trial> {
-        found.ok_or_else(|| {
-            anyhow::anyhow!(
-                "{walk_name} on {}: no {what} candidate stayed up in all {} trials",
-                robot.name(),
-                config.trials
-            )
-        })
+    let mut largest = |term: &'static str,
+                       candidates: &[f64],
+                       set: fn(OmniSettings, f64) -> OmniSettings,
+                       command: [f64; 3],
+                       moved: fn(&Trial) -> bool|
+     -> Result<Trial> {
+        for &v in candidates {
+            let t = measure(term, v, set(unit, v), Command::from_array(command));
+            if t.falls == 0 && moved(&t) {
+                return Ok(t);
+            }
+        }
+        bail!(
+            "{walk_name} on {}: no {term} candidate stayed up in all {} trials",
+            robot.name(),
+            config.trials
+        )
     };
-    let mut back = None;
-    for b in BACKWARD {
-        let t = measure(
-            "backward",
-            b,
-            OmniSettings {
-                backward_stride: b,
-                ..unit
-            },
-            Command {
-                vx: -1.0,
-                vy: 0.0,
-                wz: 0.0,
-            },
-        );
-        if t.falls == 0 && t.achieved[0] < 0.0 {
-            back = Some(t);
-            break;
-        }
-    }
-    let back = pick(back, "backward")?;
-    let mut side = None;
-    for l in LATERAL {
-        let t = measure(
-            "lateral",
-            l,
-            OmniSettings {
-                lateral_roll: l,
-                ..unit
-            },
-            Command {
-                vx: 0.0,
-                vy: 1.0,
-                wz: 0.0,
-            },
-        );
-        if t.falls == 0 && t.achieved[1].abs() > 0.005 {
-            side = Some(t);
-            break;
-        }
-    }
-    let side = pick(side, "sidestep")?;
-    let mut turn = None;
-    for k in TURN {
-        let t = measure(
-            "turn",
-            k,
-            OmniSettings {
-                turn_stride: k,
-                ..unit
-            },
-            Command {
-                vx: 0.0,
-                vy: 0.0,
-                wz: 1.0,
-            },
-        );
-        if t.falls == 0 && t.achieved[2].abs() > 0.02 {
-            turn = Some(t);
-            break;
-        }
-    }
-    let turn = pick(turn, "turning")?;
+    let back = largest(
+        "backward",
+        &BACKWARD,
+        |s, b| OmniSettings {
+            backward_stride: b,
+            ..s
+        },
+        [-1.0, 0.0, 0.0],
+        |t| t.achieved[0] < 0.0,
+    )?;
+    let side = largest(
+        "lateral",
+        &LATERAL,
+        |s, l| OmniSettings {
+            lateral_roll: l,
+            ..s
+        },
+        [0.0, 1.0, 0.0],
+        |t| t.achieved[1].abs() > 0.005,
+    )?;
+    let turn = largest(
+        "turn",
+        &TURN,
+        |s, k| OmniSettings {
+            turn_stride: k,
+            ..s
+        },
+        [0.0, 0.0, 1.0],
+        |t| t.achieved[2].abs() > 0.02,
+    )?;
     let range = Range {
         forward: fwd.achieved[0],
         backward: -back.achieved[0],
@@ -269,8 +245,12 @@ pub fn learn(
         )),
         provenance: Some(serde_json::json!({
             "command": format!(
-                "tfswalk omni learn --robot {} --walk {walk_name} --trials {} --seconds {} --seed {}",
-                config.robot, config.trials, config.seconds, config.seed
+                "tfswalk omni learn --robot {} --walk {walk_name} --trials {} --seconds {} --seed {}{}",
+                config.robot,
+                config.trials,
+                config.seconds,
+                config.seed,
+                config.protocol.flags()
             ),
             "commit": crate::commit(),
             "config": config,
