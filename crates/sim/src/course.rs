@@ -22,7 +22,7 @@
 //! share of the walk's range drawn from, default 1): a new uniformly drawn command every `every`
 //! seconds.
 
-use crate::episode::{Plant, act, settle_drift};
+use crate::episode::{Plant, Start, act, ticks};
 use crate::experiment::{ExperimentConfig, Trajectory};
 use crate::noise::uniform;
 use crate::robot::Robot;
@@ -464,17 +464,11 @@ pub fn run_course<P: Plant>(
 ) -> Result<CourseResult, P::Error> {
     let noise = &cfg.noise;
     let period = plant.period();
-    let dx = uniform(rng, [-noise.pose_xy, noise.pose_xy]);
-    let dy = uniform(rng, [-noise.pose_xy, noise.pose_xy]);
-    let yaw_deg = uniform(rng, [-noise.yaw_deg, noise.yaw_deg]);
-    let mut gait = walk.gait;
-    gait.startup.settle_s = cfg.settle_s;
-    gait.startup.move_s = gait.startup.move_s.min(cfg.settle_s);
-    let shift = plant.posture_shift(&gait.initial_posture());
-    let start = plant.place(dx, dy, yaw_deg)?;
+    let start = Start::new(plant, &walk.gait, cfg, rng)?;
+    let gait = start.gait;
     let rest_gait = robot.rest_gait();
     let mut targets = vec![0.0; robot.actuated.len()];
-    let settle_ticks = (cfg.settle_s / period + 1e-9).floor() as usize;
+    let settle_ticks = ticks(cfg.settle_s, period);
     let mut result = CourseResult {
         completed: false,
         time: 0.0,
@@ -505,8 +499,7 @@ pub fn run_course<P: Plant>(
         }
     }
     let (p0, q0) = plant.torso()?;
-    let moved = [p0[0] - start[0], p0[1] - start[1]];
-    if settle_drift(moved, shift, yaw_deg.to_radians()) > cfg.posture_drift {
+    if start.drifted(p0, cfg) {
         result.unstable = true;
         return Ok(result);
     }

@@ -127,6 +127,59 @@ pub fn noisy_targets(
     }
 }
 
+/// A run's start, shared by the walk task and the course runner: the pose and heading jitter
+/// (the run's first draws), the settling check's allowance, the robot placed, and the walk with
+/// the protocol's settling time.
+pub struct Start {
+    /// The walk, its settling (and its move into the posture) the protocol's.
+    pub gait: Gait,
+    /// The torso's position where the robot was placed.
+    pub at: [f64; 3],
+    /// The torso shift that holding the initial posture causes (robot frame, m).
+    pub shift: [f64; 2],
+    /// The heading jitter (degrees).
+    pub yaw_deg: f64,
+}
+
+impl Start {
+    /// Draws the jitter from `rng`, measures the posture's shift and places the robot.
+    pub fn new<P: Plant>(
+        plant: &mut P,
+        gait: &Gait,
+        cfg: &ExperimentConfig,
+        rng: &mut ChaCha8Rng,
+    ) -> Result<Start, P::Error> {
+        let noise = &cfg.noise;
+        let dx = uniform(rng, [-noise.pose_xy, noise.pose_xy]);
+        let dy = uniform(rng, [-noise.pose_xy, noise.pose_xy]);
+        let yaw_deg = uniform(rng, [-noise.yaw_deg, noise.yaw_deg]);
+        let shift = plant.posture_shift(&gait.initial_posture());
+        let at = plant.place(dx, dy, yaw_deg)?;
+        let mut gait = *gait;
+        gait.startup.settle_s = cfg.settle_s;
+        gait.startup.move_s = gait.startup.move_s.min(cfg.settle_s);
+        Ok(Start {
+            gait,
+            at,
+            shift,
+            yaw_deg,
+        })
+    }
+
+    /// Whether the torso, at `p` after settling, moved further from where it was placed than
+    /// the posture explains (P2).
+    pub fn drifted(&self, p: [f64; 3], cfg: &ExperimentConfig) -> bool {
+        let moved = [p[0] - self.at[0], p[1] - self.at[1]];
+        settle_drift(moved, self.shift, self.yaw_deg.to_radians()) > cfg.posture_drift
+    }
+}
+
+/// Whole control periods of `period` in `s` seconds, never more than declared (a duration that
+/// is a whole number of periods, as every shipped protocol's, counts exactly).
+pub fn ticks(s: f64, period: f64) -> usize {
+    (s / period + 1e-9).floor() as usize
+}
+
 /// One control tick on `plant`: the gait command `cmd` as noisy actuator targets
 /// ([`noisy_targets`], written into `targets`), applied for one period. The walk task and the
 /// course runner both step their plants here.
@@ -157,22 +210,12 @@ pub fn run_episode<P: Plant>(
 ) -> Result<RunResult, P::Error> {
     let noise = &cfg.noise;
     let period = plant.period();
-    // Pose and heading jitter: the run's first draws.
-    let dx = uniform(rng, [-noise.pose_xy, noise.pose_xy]);
-    let dy = uniform(rng, [-noise.pose_xy, noise.pose_xy]);
-    let yaw_deg = uniform(rng, [-noise.yaw_deg, noise.yaw_deg]);
-    let shift = plant.posture_shift(&gait.initial_posture());
-    let start = plant.place(dx, dy, yaw_deg)?;
-    let mut gait = *gait;
-    gait.startup.settle_s = cfg.settle_s;
-    gait.startup.move_s = gait.startup.move_s.min(cfg.settle_s);
+    let start = Start::new(plant, gait, cfg, rng)?;
+    let gait = start.gait;
     let rest_gait = robot.rest_gait();
     let mut targets = vec![0.0; robot.actuated.len()];
-    // Whole control periods, never more than declared (a duration that is a whole number of
-    // periods, as every shipped protocol's, counts exactly).
-    let ticks = |s: f64| (s / period + 1e-9).floor() as usize;
-    let (settle_ticks, walk_ticks) = (ticks(cfg.settle_s), ticks(cfg.walk_s));
-    let (mut x0, mut y0) = (start[0], start[1]);
+    let (settle_ticks, walk_ticks) = (ticks(cfg.settle_s, period), ticks(cfg.walk_s, period));
+    let (mut x0, mut y0) = (start.at[0], start.at[1]);
     let mut result = RunResult::empty();
     let mut heading = gait::HeadingFilter::of(&gait);
     for tick in 0..settle_ticks + walk_ticks {
@@ -181,8 +224,7 @@ pub fn run_episode<P: Plant>(
         if tick == settle_ticks {
             let (p, _) = plant.torso()?;
             (x0, y0) = (p[0], p[1]);
-            let moved = [x0 - start[0], y0 - start[1]];
-            if settle_drift(moved, shift, yaw_deg.to_radians()) > cfg.posture_drift {
+            if start.drifted(p, cfg) {
                 result.unstable = true;
                 break;
             }
