@@ -23,26 +23,28 @@ pub struct Evaluator {
     space: gait::SearchSpace,
 }
 
+/// One per-run figure: its name and how to read it off a run.
+type Field = (&'static str, fn(&RunResult) -> f64);
+
+/// The per-run figures `evaluate_batch(statistics=True)` and `evaluate` return.
+const RUN_FIELDS: [Field; 6] = [
+    ("x", |r| r.x),
+    ("y", |r| r.y),
+    ("time", |r| r.time),
+    ("fitness", |r| r.fitness),
+    ("punishment", |r| r.punishment),
+    ("fell", |r| f64::from(u8::from(r.fell || r.unstable))),
+];
+
 /// The per-run outcomes of `results` (n candidates × r runs each) as (n, r) arrays.
 fn statistics<'py>(py: Python<'py>, results: &[Vec<RunResult>]) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    let col = |f: fn(&RunResult) -> f64| -> Vec<Vec<f64>> {
-        results
+    for (name, f) in RUN_FIELDS {
+        let col: Vec<Vec<f64>> = results
             .iter()
             .map(|runs| runs.iter().map(f).collect())
-            .collect()
-    };
-    type Field = (&'static str, fn(&RunResult) -> f64);
-    let fields: [Field; 6] = [
-        ("x", |r| r.x),
-        ("y", |r| r.y),
-        ("time", |r| r.time),
-        ("fitness", |r| r.fitness),
-        ("punishment", |r| r.punishment),
-        ("fell", |r| f64::from(u8::from(r.fell || r.unstable))),
-    ];
-    for (name, f) in fields {
-        d.set_item(name, PyArray2::from_vec2(py, &col(f))?)?;
+            .collect();
+        d.set_item(name, PyArray2::from_vec2(py, &col)?)?;
     }
     Ok(d)
 }
@@ -167,18 +169,7 @@ impl Evaluator {
         seed: u64,
     ) -> PyResult<Bound<'py, PyDict>> {
         study::limits::trials("trials", trials).py()?;
-        let g = match gait.cast::<Gait>() {
-            Ok(g) => g.get().file.clone(),
-            Err(_) => {
-                let arg: String = gait.extract().map_err(|_| {
-                    pyo3::exceptions::PyTypeError::new_err(
-                        "gait: a tfswalk.Gait or a preset name / gait file path (str)",
-                    )
-                })?;
-                study::walks::load_gait(&arg).py()?
-            }
-        }
-        .gait();
+        let g = Gait::resolve(gait)?.gait();
         let objective = self.objective.clone();
         let runs: Vec<RunResult> = py.detach(move || {
             objective.legs[0]
@@ -198,10 +189,11 @@ impl Evaluator {
                 d.set_item(k, v.as_f64())?;
             }
         }
-        let per = self::statistics(py, std::slice::from_ref(&runs))?;
-        for (k, v) in per.iter() {
-            let row = v.call_method1("__getitem__", (0,))?;
-            d.set_item(k, row)?;
+        for (name, f) in RUN_FIELDS {
+            d.set_item(
+                name,
+                runs.iter().map(f).collect::<Vec<f64>>().into_pyarray(py),
+            )?;
         }
         Ok(d)
     }

@@ -49,6 +49,21 @@ pub struct Gait {
     pub(crate) file: GaitFile,
 }
 
+impl Gait {
+    /// The walk `arg` names: a `Gait` itself or a preset name / gait file path string.
+    pub(crate) fn resolve(arg: &Bound<'_, PyAny>) -> PyResult<GaitFile> {
+        if let Ok(g) = arg.cast::<Gait>() {
+            return Ok(g.get().file.clone());
+        }
+        let name: String = arg.extract().map_err(|_| {
+            pyo3::exceptions::PyTypeError::new_err(
+                "gait: a tfswalk.Gait or a preset name / gait file path (str)",
+            )
+        })?;
+        study::walks::load_gait(&name).py()
+    }
+}
+
 #[pymethods]
 impl Gait {
     /// A preset (paper:…, learned:…) or a gait file (.json).

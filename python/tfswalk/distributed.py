@@ -41,7 +41,7 @@ from . import optimize as _optimize
 
 __all__ = ["optimize", "batch_evaluator", "evaluate_chunk", "rcss_evaluate"]
 
-# The evaluators a worker process has built, by their config's JSON text.
+# The evaluators a worker process has built, with their run's seed, by their config's JSON text.
 _EVALUATORS: dict[str, Any] = {}
 
 
@@ -49,11 +49,11 @@ def evaluate_chunk(config_json: str, x: np.ndarray, first_index: int) -> np.ndar
     """A worker's task: the fitness of the rows of ``x`` under the run config ``config_json``
     (as :func:`tfswalk._tfswalk.worker_config` gives it), row i with noise index
     ``first_index + i``. The evaluator is built once per worker process and config."""
-    ev = _EVALUATORS.get(config_json)
-    if ev is None:
-        ev = _tfswalk.Evaluator.from_config(config_json, 0)
-        _EVALUATORS[config_json] = ev
-    seed = json.loads(config_json)["seed"]
+    cached = _EVALUATORS.get(config_json)
+    if cached is None:
+        cached = (_tfswalk.Evaluator.from_config(config_json, 0), json.loads(config_json)["seed"])
+        _EVALUATORS[config_json] = cached
+    ev, seed = cached
     return ev.evaluate_batch(np.ascontiguousarray(x, dtype=float), None, seed, first_index)
 
 
