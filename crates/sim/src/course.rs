@@ -128,16 +128,11 @@ fn seconds_ok(name: &str, v: f64) -> Result<(), String> {
 impl Course {
     /// Parses a course file's TOML text; `file` names it in errors.
     pub fn parse(file: &str, text: &str) -> Result<Course, String> {
-        let wire: Wire = toml::from_str(text).map_err(|e| {
-            let msg = e.message().to_string();
-            match e.span() {
-                Some(span) => {
-                    let line = text[..span.start.min(text.len())].matches('\n').count() + 1;
-                    format!("{file}:{line}: {msg}")
-                }
-                None => format!("{file}: {msg}"),
-            }
-        })?;
+        let wire: Wire =
+            toml::from_str(text).map_err(|e| match crate::toml_error_line(text, &e) {
+                Some(line) => format!("{file}:{line}: {}", e.message()),
+                None => format!("{file}: {}", e.message()),
+            })?;
         let err = |i: usize, m: String| format!("{file}: step {}: {m}", i + 1);
         let mut steps = Vec::new();
         for (i, s) in wire.step.iter().enumerate() {

@@ -73,3 +73,10 @@ pub unsafe fn route_mujoco_log() {
     // SAFETY: the caller guarantees no other thread uses MuJoCo yet.
     unsafe { mujoco_rs::logging::set_log_handler(to_tracing) };
 }
+
+/// The 1-based line of `text` that the TOML parse error `e` points at, if it points anywhere:
+/// how every TOML file the project reads (robot descriptions aside) names the line of an error.
+pub fn toml_error_line(text: &str, e: &toml::de::Error) -> Option<usize> {
+    e.span()
+        .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1)
+}

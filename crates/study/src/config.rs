@@ -151,10 +151,7 @@ fn field_prefix(at: &str) -> String {
 }
 
 fn toml_error(path: &Path, text: &str, e: &toml::de::Error, at: &str) -> anyhow::Error {
-    let line = e
-        .span()
-        .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1)
-        .map_or(String::new(), |l| format!(", line {l}"));
+    let line = sim::toml_error_line(text, e).map_or(String::new(), |l| format!(", line {l}"));
     anyhow::anyhow!(
         "{}{line}: {}{}",
         path.display(),

@@ -24,10 +24,7 @@ pub fn load_space(path: &Path, robot_space: &SearchSpace) -> Result<SearchSpace>
 pub fn parse_space(path: &Path, text: &str, robot_space: &SearchSpace) -> Result<SearchSpace> {
     let file = path.display();
     let table: toml::Table = toml::from_str(text).map_err(|e| {
-        let line = e
-            .span()
-            .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1)
-            .map_or(String::new(), |l| format!(", line {l}"));
+        let line = sim::toml_error_line(text, &e).map_or(String::new(), |l| format!(", line {l}"));
         anyhow::anyhow!("{file}{line}: {}", e.message())
     })?;
     let mut space = match table.get("base") {
