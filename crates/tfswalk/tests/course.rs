@@ -28,21 +28,22 @@ fn json(text: &str) -> serde_json::Value {
 fn the_nao_omni_walk_plays_the_mixed_course_and_tracks_its_commands() {
     let dir = tmp("mixed");
     let plot = dir.join("xy");
-    let out = ok(&[
+    let mixed = course("mixed.toml");
+    let args = [
         "course",
         "--robot",
         "nao",
         "--walk",
         "omni:nao",
         "--course",
-        &course("mixed.toml"),
+        &mixed,
         "--trials",
         "3",
         "--json",
         "--plot",
         plot.to_str().unwrap(),
-    ]);
-    let v = json(&out);
+    ];
+    let v = json(&ok(&args));
     let s = &v["summary"];
     assert_eq!(s["trials"], 3);
     assert_eq!(s["completed"], 3, "{s}");
@@ -61,20 +62,7 @@ fn the_nao_omni_walk_plays_the_mixed_course_and_tracks_its_commands() {
     assert!(achieved(5, 0).abs() < 0.02 && achieved(5, 1).abs() < 0.02);
     assert!(dir.join("xy.png").exists() && dir.join("xy.svg").exists());
     // The same seed gives the same trials.
-    let again = json(&ok(&[
-        "course",
-        "--robot",
-        "nao",
-        "--walk",
-        "omni:nao",
-        "--course",
-        &course("mixed.toml"),
-        "--trials",
-        "3",
-        "--json",
-        "--plot",
-        plot.to_str().unwrap(),
-    ]));
+    let again = json(&ok(&args));
     assert_eq!(v["trials"], again["trials"]);
 }
 
