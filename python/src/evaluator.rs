@@ -85,6 +85,7 @@ impl Evaluator {
             file: protocol,
             randomize,
             no_push,
+            command: None,
         };
         let exp = ExperimentConfig {
             runs,

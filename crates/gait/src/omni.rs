@@ -22,9 +22,11 @@
 //! Every term is affine in c (vx piecewise, at 0), so the targets are continuous in c; at c = (forward, 0, 0)
 //! the walk is the straight walk, bit for bit. A [`Player`] plays a walk under changing commands:
 //! a new command is approached at step boundaries (every T/2), each component by at most its
-//! acceleration limit × T/2 per step; the zero command stops the stride and then lowers every
-//! amplitude to the initial posture (standing), at the walk's start-up ramp rate, and a new
-//! command raises them again.
+//! acceleration limit × T/2 per step; the zero command lowers every amplitude to the initial
+//! posture (standing) at the walk's start-up ramp rate while the stride slows — the start-up
+//! ramp reversed, so a walk that starts from standing stops the same way (stopping the stride
+//! first and then lowering the amplitudes stepped in place at full height, which the T1's walks
+//! do not survive) — and a new command raises them again.
 
 use crate::model::Param;
 use crate::tfs::{Gait, JointTargets};
@@ -282,8 +284,9 @@ impl Player {
         }
         let dt = (t - self.last_t).max(0.0);
         self.last_t = t;
-        // Lower the amplitudes once the stride has stopped, raise them for any other command.
-        let stand = self.target.is_stop() && self.active.is_stop();
+        // Lower the amplitudes for the zero command (as the stride slows), raise them for any
+        // other.
+        let stand = self.target.is_stop();
         let ramp = (self.walk.gait.startup.ramp_steps * half).max(1e-9);
         let goal = if stand { 0.0 } else { 1.0 };
         let rate = dt / ramp;

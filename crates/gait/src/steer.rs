@@ -37,6 +37,13 @@ pub fn yaw_of(q: [f64; 4]) -> f64 {
     (2.0 * (w * z + x * y)).atan2(1.0 - 2.0 * (y * y + z * z))
 }
 
+/// An angle wrapped into (−π, π].
+pub fn wrap(a: f64) -> f64 {
+    use std::f64::consts::PI;
+    let w = (a + PI).rem_euclid(2.0 * PI) - PI;
+    if w == -PI { PI } else { w }
+}
+
 /// The controller's state during one walk: the reference heading (taken at the first update, when
 /// walking starts) and the filtered error. The filter's time constant is one walking period, so
 /// the yaw the steps themselves swing through is averaged out.

@@ -30,7 +30,6 @@ use gait::omni::{Command, OmniSettings, OmniWalk, Player};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
-use std::f64::consts::PI;
 use std::path::Path;
 
 /// The longest step or course (s).
@@ -316,11 +315,7 @@ impl Default for GoTo {
     }
 }
 
-/// An angle wrapped into (−π, π].
-pub fn wrap(a: f64) -> f64 {
-    let w = (a + PI).rem_euclid(2.0 * PI) - PI;
-    if w == -PI { PI } else { w }
-}
+pub use gait::steer::wrap;
 
 impl GoTo {
     /// The command from pose (x, y, heading) to `target` (x, y, heading), within `settings`'
@@ -651,6 +646,7 @@ pub fn run_course<P: Plant>(
 mod tests {
     use super::*;
     use gait::omni::Range;
+    use std::f64::consts::PI;
 
     fn settings() -> OmniSettings {
         OmniSettings {

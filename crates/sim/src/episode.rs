@@ -218,12 +218,16 @@ pub fn run_episode<P: Plant>(
     let (mut x0, mut y0) = (start.at[0], start.at[1]);
     let mut result = RunResult::empty();
     let mut heading = gait::HeadingFilter::of(&gait);
+    // The tracking fitness's heading: at the start of walking, the last one, the turn so far.
+    let mut yaw = [0.0f64; 3];
     for tick in 0..settle_ticks + walk_ticks {
         let t = tick as f64 * period;
         let walking = tick >= settle_ticks;
         if tick == settle_ticks {
-            let (p, _) = plant.torso()?;
+            let (p, q) = plant.torso()?;
             (x0, y0) = (p[0], p[1]);
+            let y = gait::steer::yaw_of(q);
+            yaw = [y, y, 0.0];
             if start.drifted(p, cfg) {
                 result.unstable = true;
                 break;
@@ -259,6 +263,11 @@ pub fn run_episode<P: Plant>(
             );
             result.diverged = true;
         }
+        if walking && cfg.tracking.is_some() {
+            let y = gait::steer::yaw_of(sensed.quat);
+            yaw[2] += gait::steer::wrap(y - yaw[1]);
+            yaw[1] = y;
+        }
         let fallen = sensed.diverged || robot.spec.fall.fallen(p[2], sensed.up);
         let walked = (tick + 1).saturating_sub(settle_ticks) as f64 * period;
         if result.after_tick(fallen, walking, walked) {
@@ -270,6 +279,11 @@ pub fn run_episode<P: Plant>(
         if p.iter().all(|v| v.is_finite()) && !result.diverged {
             result.x = p[0] - x0;
             result.y = p[1] - y0;
+            if let Some(t) = &cfg.tracking {
+                let (s, c) = yaw[0].sin_cos();
+                let moved = [c * result.x + s * result.y, -s * result.x + c * result.y];
+                result.tracked = Some(t.measure(moved, yaw[2], result.time));
+            }
         }
     }
     result.score(cfg);

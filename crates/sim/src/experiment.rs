@@ -11,6 +11,7 @@
 //! a fall. One **evaluation** is the mean over `runs` runs, each with its own noise stream.
 
 use crate::noise::{DomainRandomization, NoiseConfig};
+use crate::tracking::{Tracked, Tracking};
 use gait::{GAIT_JOINTS, NUM_GAIT_JOINTS};
 use serde::{Deserialize, Serialize};
 
@@ -43,6 +44,9 @@ pub struct ExperimentConfig {
     pub noise: NoiseConfig,
     /// Domain randomization (off when absent).
     pub randomization: Option<DomainRandomization>,
+    /// The command-tracking fitness instead of eq. 9 ([`crate::tracking`]; absent: eq. 9).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tracking: Option<Tracking>,
 }
 
 impl Default for ExperimentConfig {
@@ -58,6 +62,7 @@ impl Default for ExperimentConfig {
             posture_drift: 0.05,
             noise: NoiseConfig::default(),
             randomization: None,
+            tracking: None,
         }
     }
 }
@@ -93,8 +98,11 @@ pub struct RunResult {
     pub diverged: bool,
     /// Sum of punishments.
     pub punishment: f64,
-    /// Eq. 9.
+    /// Eq. 9 (or the tracking fitness when the protocol has one).
     pub fitness: f64,
+    /// The tracking fitness's measurements and terms (runs under a `[tracking]` protocol).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tracked: Option<Tracked>,
 }
 
 /// The mean over runs, with every run's details.
@@ -182,19 +190,36 @@ impl RunResult {
             diverged: false,
             punishment: 0.0,
             fitness: 0.0,
+            tracked: None,
         }
     }
 
     /// Eq. 9 from the run's outcome (x, y, time, fell, unstable): sets `stayed` (P3: forward
     /// progress below the threshold, unless the posture already failed), the punishments and
     /// D = x − |y| + 0.1·Δt − ΣP.
+    ///
+    /// Under a tracking protocol ([`crate::tracking`]) the score is F = P − E − w·H + 0.1·Δt − ΣP
+    /// from `tracked` (a run with nothing tracked, one that failed while settling, counts as
+    /// having stayed at its start).
     pub fn score(&mut self, cfg: &ExperimentConfig) {
-        self.stayed = !self.unstable && self.x < cfg.stayed_threshold;
         let p = |on: bool, v: f64| if on { v } else { 0.0 };
+        let base = match &cfg.tracking {
+            None => {
+                self.stayed = !self.unstable && self.x < cfg.stayed_threshold;
+                self.x - self.y.abs()
+            }
+            Some(t) => {
+                let tracked = *self
+                    .tracked
+                    .get_or_insert_with(|| t.measure([0.0, 0.0], 0.0, self.time));
+                self.stayed = !self.unstable && t.stayed(cfg, &tracked);
+                t.score(&tracked)
+            }
+        };
         self.punishment = p(self.fell, cfg.fall_punishment)
             + p(self.unstable, cfg.unstable_punishment)
             + p(self.stayed, cfg.stayed_punishment);
-        self.fitness = self.x - self.y.abs() + 0.1 * self.time - self.punishment;
+        self.fitness = base + 0.1 * self.time - self.punishment;
     }
 }
 

@@ -38,6 +38,7 @@ pub mod robot;
 pub mod servo;
 pub mod simspark;
 pub mod stand;
+pub mod tracking;
 pub mod validate;
 pub mod video;
 

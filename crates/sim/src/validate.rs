@@ -117,6 +117,9 @@ impl ExperimentConfig {
             60.0,
             "a duration in [0, 60] s",
         )?;
+        if let Some(t) = &self.tracking {
+            t.check()?;
+        }
         if let Some(r) = &self.randomization {
             pair("randomization.friction", r.friction, 0.0, 100.0)?;
             pair("randomization.mass", r.mass, 1e-3, 100.0)?;

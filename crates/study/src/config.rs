@@ -216,14 +216,28 @@ impl OptimizeConfig {
         {
             bail!("stop.target_fitness = NaN: must be a number");
         }
+        if let Some([_, _, wz]) = self.protocol.command
+            && wz != 0.0
+            && self.walk.heading_hold.is_some()
+        {
+            bail!(
+                "protocol.command turns (wz = {wz}) but walk.heading_hold steers back to the start \
+                 heading: leave heading hold out for a turning command"
+            );
+        }
         Ok(())
     }
 
-    /// The run directory: `out`, else `runs/<robot>-<model>-<algo>-s<seed>` with the robot's name.
+    /// The run directory: `out`, else `runs/<robot>-<model>-<algo>-s<seed>` with the robot's name
+    /// (`…-c<vx>_<vy>_<wz>` after it for a tracking run's command).
     pub fn dir(&self, robot_name: &str) -> PathBuf {
         self.out.clone().unwrap_or_else(|| {
+            let command = self
+                .protocol
+                .command
+                .map_or(String::new(), |[vx, vy, wz]| format!("-c{vx}_{vy}_{wz}"));
             PathBuf::from(format!(
-                "runs/{robot_name}-{}-{}-s{}",
+                "runs/{robot_name}-{}-{}-s{}{command}",
                 self.walk.model.name(),
                 self.optimizer.algo().name(),
                 self.seed

@@ -173,7 +173,11 @@ pub fn course(config: &CourseConfig) -> Result<CourseRun> {
     let steps = course
         .steps_for(&omni.omni, &file)
         .map_err(anyhow::Error::msg)?;
-    let ev = Evaluator::new(robot.clone(), config.protocol.resolve()?, config.threads);
+    let ev = Evaluator::new(
+        robot.clone(),
+        config.protocol.resolve_commanded("a course")?,
+        config.threads,
+    );
     let results = ev.course(
         &omni.omni_walk(),
         &steps,

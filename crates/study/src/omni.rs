@@ -80,7 +80,11 @@ pub fn learn(
         .clone()
         .unwrap_or_else(|| format!("learned:{}", robot.name()));
     let base = load_gait(&walk_name)?;
-    let ev = Evaluator::new(robot.clone(), config.protocol.resolve()?, config.threads);
+    let ev = Evaluator::new(
+        robot.clone(),
+        config.protocol.resolve_commanded("omni learn")?,
+        config.threads,
+    );
     // Provisional settings: every range 1, so a command is its scale.
     let unit = OmniSettings {
         range: Range {

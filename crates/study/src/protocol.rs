@@ -1,5 +1,6 @@
 //! The experiment protocol of a run: the paper's unless a protocol file changes it, with domain
-//! randomization and pushes switched by two flags (`--protocol`, `--randomize`, `--no-push`).
+//! randomization and pushes switched by two flags (`--protocol`, `--randomize`, `--no-push`), and
+//! the command-tracking fitness instead of eq. 9 by a third (`--command vx,vy,wz`).
 
 use anyhow::{Context, Result};
 use serde::{Deserialize, Serialize};
@@ -21,6 +22,27 @@ pub struct ProtocolSpec {
     /// No random pushes (the league server cannot push a robot).
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub no_push: bool,
+    /// The command (vx m/s, vy m/s, ωz rad/s) of the tracking fitness ([`sim::tracking`]) that
+    /// replaces eq. 9; absent: eq. 9 (or the file's own `[tracking]`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub command: Option<[f64; 3]>,
+}
+
+/// Parses a command `vx,vy,wz` (m/s, m/s, rad/s) as typed after `--command`.
+pub fn parse_command(s: &str) -> Result<[f64; 3], String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    let bad = || format!("'{s}': expected vx,vy,wz (m/s, m/s, rad/s), e.g. 0.3,0,0.5");
+    if parts.len() != 3 {
+        return Err(bad());
+    }
+    let mut c = [0.0; 3];
+    for (v, p) in c.iter_mut().zip(&parts) {
+        *v = p.parse::<f64>().map_err(|_| bad())?;
+    }
+    sim::tracking::Tracking::new(c)
+        .check()
+        .map_err(|e| format!("'{s}': {}", e.trim_start_matches("tracking.command ")))?;
+    Ok(c)
 }
 
 /// Reads a protocol file: TOML (errors name the file and line), or JSON if it ends in `.json`.
@@ -48,10 +70,28 @@ impl ProtocolSpec {
         if self.no_push {
             config.noise.push_rate = 0.0;
         }
+        if let Some(command) = self.command {
+            config.tracking = Some(match config.tracking {
+                Some(t) => sim::tracking::Tracking { command, ..t },
+                None => sim::tracking::Tracking::new(command),
+            });
+        }
         config
             .check()
             .map_err(|e| anyhow::anyhow!("protocol: {e}"))?;
         Ok(config)
+    }
+
+    /// [`ProtocolSpec::resolve`] for a commanded walk, whose commands come from elsewhere (a
+    /// course, a grid of commands): a tracking command is refused, naming `what` runs.
+    pub fn resolve_commanded(&self, what: &str) -> Result<ExperimentConfig> {
+        if let Some([vx, vy, wz]) = self.command {
+            anyhow::bail!(
+                "--command {vx},{vy},{wz}: {what} gives its own commands (--command scores the \
+                 runs of optimize and evaluate)"
+            );
+        }
+        self.resolve()
     }
 
     /// The flags as they would be typed (for a walk's provenance).
@@ -65,6 +105,9 @@ impl ProtocolSpec {
         }
         if self.no_push {
             s += " --no-push";
+        }
+        if let Some([vx, vy, wz]) = self.command {
+            s += &format!(" --command {vx},{vy},{wz}");
         }
         s
     }
@@ -99,6 +142,30 @@ mod tests {
             ..Default::default()
         };
         assert_eq!(load("transfer.toml"), with_dr.resolve().unwrap());
+    }
+
+    #[test]
+    fn a_command_sets_the_tracking_fitness_and_is_parsed_with_clear_errors() {
+        let spec = ProtocolSpec {
+            command: Some([0.0, 0.2, -0.5]),
+            ..Default::default()
+        };
+        let c = spec.resolve().unwrap();
+        assert_eq!(
+            c.tracking,
+            Some(sim::tracking::Tracking::new([0.0, 0.2, -0.5]))
+        );
+        assert_eq!(spec.flags(), " --command 0,0.2,-0.5");
+        assert_eq!(parse_command(" 0.3, 0 ,1").unwrap(), [0.3, 0.0, 1.0]);
+        assert_eq!(
+            parse_command("0.3,0").unwrap_err(),
+            "'0.3,0': expected vx,vy,wz (m/s, m/s, rad/s), e.g. 0.3,0,0.5"
+        );
+        assert_eq!(
+            parse_command("0,0,30").unwrap_err(),
+            "'0,0,30': wz = 30.0: must be a number in [-10, 10]"
+        );
+        assert!(parse_command("0,nan,0").is_err());
     }
 
     #[test]

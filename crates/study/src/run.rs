@@ -110,6 +110,7 @@ impl Study {
                             file: Some(path.clone()),
                             randomize: false,
                             no_push: config.protocol.no_push,
+                            command: config.protocol.command,
                         }
                         .resolve()
                     })

@@ -22,7 +22,7 @@ use std::time::Instant;
 use study::{OptimizeConfig, Selection, TransferLeg};
 
 /// Flags that describe the run and so cannot be combined with `--config FILE`.
-const RUN_FLAGS: [&str; 28] = [
+const RUN_FLAGS: [&str; 29] = [
     "robot",
     "space",
     "model",
@@ -43,6 +43,7 @@ const RUN_FLAGS: [&str; 28] = [
     "protocol",
     "randomize",
     "no_push",
+    "command",
     "max_generations",
     "target_fitness",
     "stagnation",

@@ -1,5 +1,5 @@
 //! The experiment-protocol flags shared by `evaluate` and `optimize`: a protocol file, domain
-//! randomization, pushes off.
+//! randomization, pushes off, the command-tracking fitness.
 
 use clap::Args;
 use std::path::PathBuf;
@@ -22,6 +22,12 @@ pub struct ProtocolArgs {
     /// optimized and compared this way.
     #[arg(long)]
     pub no_push: bool,
+    /// Score each run by how well it follows this command instead of eq. 9: vx,vy,wz (forward
+    /// and left speed m/s, turning rate rad/s, counter-clockwise; e.g. 0,0,0.5 turns in place):
+    /// progress along the commanded path − its position error − its heading error (1 m per rad)
+    /// + 0.1·Δt − the paper's punishments. See docs/omni.md.
+    #[arg(long, value_name = "VX,VY,WZ", value_parser = study::protocol::parse_command, allow_hyphen_values = true)]
+    pub command: Option<[f64; 3]>,
 }
 
 impl ProtocolArgs {
@@ -31,6 +37,7 @@ impl ProtocolArgs {
             file: self.protocol.clone(),
             randomize: self.randomize,
             no_push: self.no_push,
+            command: self.command,
         }
     }
 }
