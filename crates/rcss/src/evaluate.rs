@@ -4,6 +4,8 @@
 
 use crate::{RcssError, Server, Session, TrialSetup};
 use gait::Gait;
+use gait::omni::OmniWalk;
+use sim::course::{CourseResult, GoTo, Step, run_course};
 use sim::experiment::{ExperimentConfig, RunResult, Trajectory};
 use sim::film::{Film, Filmed, Scene};
 use sim::noise::stream;
@@ -44,7 +46,7 @@ pub fn league_trials(
     at: &ServerAt,
     timeout: Duration,
 ) -> Result<Vec<(RunResult, Trajectory)>, RcssError> {
-    in_session(robot, at, timeout, |session| {
+    in_session(robot, at, TrialSetup::default(), timeout, |session| {
         let mut results = Vec::with_capacity(n);
         for i in 0..n {
             let mut rng = stream(seed, 0, i as u64);
@@ -72,7 +74,7 @@ pub fn league_film(
     timeout: Duration,
     (scene, every): (&Scene, usize),
 ) -> Result<(RunResult, Trajectory, Film), RcssError> {
-    in_session(robot, at, timeout, |session| {
+    in_session(robot, at, TrialSetup::default(), timeout, |session| {
         let mut rng = stream(seed, 0, trial);
         let mut log = Trajectory::default();
         let mut filmed = Filmed::new(session, scene, every);
@@ -82,11 +84,58 @@ pub fn league_film(
     })
 }
 
-/// Opens a session in the server `at` names (or one of our own, stopped after) and runs `f` in
-/// it; an error of trial i in a server of our own that died says why it died.
+/// Where a course starts in the server (x, y), m: the field's middle third, so that the shipped
+/// courses (up to 6 m ahead and 4 m to the left) and a minute of random commands stay on it.
+pub const COURSE_START: [f64; 2] = [-4.0, -2.0];
+
+/// Plays `n` trials of the course `steps` with the commanded walk `walk` on the league robot
+/// `robot` (the in-process course runner, [`sim::course::run_course`], with the session as its
+/// plant), trial r from noise stream (seed, 0, r), starting at [`COURSE_START`].
+#[allow(clippy::too_many_arguments)]
+pub fn league_course(
+    robot: &Robot,
+    walk: &OmniWalk,
+    steps: &[Step],
+    n: usize,
+    seed: u64,
+    cfg: &ExperimentConfig,
+    at: &ServerAt,
+    timeout: Duration,
+) -> Result<Vec<(CourseResult, Trajectory)>, RcssError> {
+    let setup = TrialSetup {
+        start: COURSE_START,
+        ..TrialSetup::default()
+    };
+    in_session(robot, at, setup, timeout, |session| {
+        (0..n)
+            .map(|i| {
+                let mut rng = stream(seed, 0, i as u64);
+                let mut log = Trajectory::default();
+                let goto = GoTo::default();
+                run_course(
+                    session,
+                    robot,
+                    walk,
+                    steps,
+                    cfg,
+                    &goto,
+                    &mut rng,
+                    Some(&mut log),
+                )
+                .map(|r| (r, log))
+                .map_err(|e| (i, e))
+            })
+            .collect()
+    })
+}
+
+/// Opens a session in the server `at` names (or one of our own, stopped after) set up as `setup`
+/// says (its timeout replaced by `timeout`) and runs `f` in it; an error of trial i in a server of
+/// our own that died says why it died.
 fn in_session<T>(
     robot: &Robot,
     at: &ServerAt,
+    setup: TrialSetup,
     timeout: Duration,
     f: impl FnOnce(&mut Session) -> Result<T, (usize, RcssError)>,
 ) -> Result<T, RcssError> {
@@ -101,10 +150,7 @@ fn in_session<T>(
             addrs
         }
     };
-    let setup = TrialSetup {
-        timeout,
-        ..TrialSetup::default()
-    };
+    let setup = TrialSetup { timeout, ..setup };
     let mut session = Session::open(robot, &agent, &monitor, setup)?;
     let out = match f(&mut session) {
         Ok(v) => v,

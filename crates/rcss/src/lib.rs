@@ -8,7 +8,9 @@
 //!   (re-placing a robot between trials).
 //! * [`server`] — starting a server on loopback in its own directory and stopping it.
 //! * [`trial`] — the league plant: a robot connected to the server, playing the walk task.
-//! * [`evaluate`] — trials of a walk in a given server or one of our own.
+//! * [`evaluate`] — trials of a walk (and courses of a commanded walk) in a given server or one of
+//!   our own.
+//! * [`agent`] — a player that walks as it is told (commands, waypoints) and reports its state.
 //!
 //! ```
 //! // A perception as the server sends it: S-expressions, any field order.
@@ -17,6 +19,7 @@
 //! assert_eq!(msgs[0].child("now").and_then(|n| n.value()), Some("12.5"));
 //! ```
 
+pub mod agent;
 pub mod client;
 pub mod evaluate;
 pub mod frame;

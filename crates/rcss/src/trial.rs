@@ -49,7 +49,7 @@ impl Default for TrialSetup {
 
 /// The z component of the torso's up axis (1 upright, 0 lying) of its orientation quaternion
 /// (w, x, y, z).
-fn up_z([_, x, y, _]: [f64; 4]) -> f64 {
+pub(crate) fn up_z([_, x, y, _]: [f64; 4]) -> f64 {
     1.0 - 2.0 * (x * x + y * y)
 }
 
@@ -127,7 +127,7 @@ impl<'r> Session<'r> {
     }
 
     /// Sends one cycle's targets (rad, per actuated joint) and waits for the next perception.
-    fn cycle(&mut self, targets: &[f64]) -> Result<&Perception, RcssError> {
+    pub(crate) fn cycle(&mut self, targets: &[f64]) -> Result<&Perception, RcssError> {
         let cmds: Vec<JointCommand> = self
             .robot
             .actuated
@@ -150,7 +150,7 @@ impl<'r> Session<'r> {
     }
 
     /// The torso's position and orientation quaternion (w, x, y, z) from the last perception.
-    fn torso(&self) -> Result<([f64; 3], [f64; 4]), RcssError> {
+    pub(crate) fn torso(&self) -> Result<([f64; 3], [f64; 4]), RcssError> {
         match (self.last.torso_pos, self.last.torso_quat) {
             (Some(p), Some(q)) => Ok((p, q)),
             _ => Err(RcssError::Frame(
@@ -194,6 +194,47 @@ impl<'r> Session<'r> {
         self.setup.ball = at;
     }
 
+    /// Re-places the robot of `team` (a name, `Left` or `Right`) through the monitor with its
+    /// torso over `at` (x, y), m, heading `yaw_deg`, and holds the rest pose until it is there;
+    /// returns the torso's position.
+    pub(crate) fn put(
+        &mut self,
+        team: &str,
+        at: [f64; 2],
+        yaw_deg: f64,
+    ) -> Result<[f64; 3], RcssError> {
+        let robot = self.robot;
+        let place = [at[0], at[1], robot.spec.spawn_height];
+        let mut targets = vec![0.0; robot.actuated.len()];
+        robot.model_targets(&robot.rest_gait(), &mut targets);
+        self.monitor
+            .place_agent(team, self.setup.unum, place, yaw_deg)?;
+        for _ in 0..100 {
+            self.cycle(&targets)?;
+            let (p, _) = self.torso()?;
+            if (p[0] - place[0]).abs() < 0.02
+                && (p[1] - place[1]).abs() < 0.02
+                && (p[2] - place[2]).abs() < 0.05
+            {
+                return Ok(p);
+            }
+        }
+        Err(RcssError::Server(format!(
+            "the monitor did not re-place player {} within 2 s",
+            self.setup.unum
+        )))
+    }
+
+    /// The robot.
+    pub fn robot(&self) -> &'r Robot {
+        self.robot
+    }
+
+    /// Where and as whom the session plays.
+    pub fn setup(&self) -> &TrialSetup {
+        &self.setup
+    }
+
     /// Disconnects without crashing the server (right after a perception, unanswered).
     pub fn close(self) {
         self.agent.close();
@@ -216,31 +257,9 @@ impl Plant for Session<'_> {
     /// Parks the ball off the lane, re-places the robot through the monitor and holds the rest
     /// pose until it is there.
     fn place(&mut self, dx: f64, dy: f64, yaw_deg: f64) -> Result<[f64; 3], RcssError> {
-        let robot = self.robot;
-        let place = [
-            self.setup.start[0] + dx,
-            self.setup.start[1] + dy,
-            robot.spec.spawn_height,
-        ];
-        let mut targets = vec![0.0; robot.actuated.len()];
-        robot.model_targets(&robot.rest_gait(), &mut targets);
         self.monitor.place_ball(self.setup.ball)?;
-        self.monitor
-            .place_agent("Left", self.setup.unum, place, yaw_deg)?;
-        for _ in 0..100 {
-            self.cycle(&targets)?;
-            let (p, _) = self.torso()?;
-            if (p[0] - place[0]).abs() < 0.02
-                && (p[1] - place[1]).abs() < 0.02
-                && (p[2] - place[2]).abs() < 0.05
-            {
-                return Ok(p);
-            }
-        }
-        Err(RcssError::Server(format!(
-            "the monitor did not re-place player {} within 2 s",
-            self.setup.unum
-        )))
+        let at = [self.setup.start[0] + dx, self.setup.start[1] + dy];
+        self.put("Left", at, yaw_deg)
     }
 
     fn torso(&self) -> Result<([f64; 3], [f64; 4]), RcssError> {

@@ -162,17 +162,50 @@ pub fn summarize(steps: &[Step], results: &[CourseResult]) -> CourseSummary {
     }
 }
 
+/// A course ready to play: the robot, the commanded walk and the steps (a random course drawn).
+pub struct CoursePlan {
+    /// The robot.
+    pub robot: Arc<sim::Robot>,
+    /// The commanded walk.
+    pub omni: OmniFile,
+    /// The steps.
+    pub steps: Vec<Step>,
+}
+
+/// Loads what a course needs: the robot `robot`, the walk `walk` (preset or file) and the course
+/// file `course`, its commands checked against the walk's range.
+pub fn plan(robot: &str, walk: &str, course: &Path) -> Result<CoursePlan> {
+    let robot = Arc::new(load_robot(robot)?);
+    let omni = load_omni(walk)?;
+    let file = course.display().to_string();
+    let steps = Course::load(course)
+        .and_then(|c| c.steps_for(&omni.omni, &file))
+        .map_err(anyhow::Error::msg)?;
+    Ok(CoursePlan { robot, omni, steps })
+}
+
+impl CourseRun {
+    /// The run of `steps` by robot `robot` whose trials gave `results`, summarized.
+    pub fn new(
+        robot: &str,
+        steps: Vec<Step>,
+        results: Vec<(CourseResult, Trajectory)>,
+    ) -> CourseRun {
+        let plain: Vec<CourseResult> = results.iter().map(|r| r.0.clone()).collect();
+        CourseRun {
+            robot: robot.to_string(),
+            summary: summarize(&steps, &plain),
+            steps,
+            results,
+        }
+    }
+}
+
 /// Plays the course `config` describes.
 pub fn course(config: &CourseConfig) -> Result<CourseRun> {
     crate::limits::trials("--trials", config.trials)?;
     crate::limits::threads("--threads", config.threads)?;
-    let robot = Arc::new(load_robot(&config.robot)?);
-    let omni = load_omni(&config.walk)?;
-    let course = Course::load(&config.course).map_err(anyhow::Error::msg)?;
-    let file = config.course.display().to_string();
-    let steps = course
-        .steps_for(&omni.omni, &file)
-        .map_err(anyhow::Error::msg)?;
+    let CoursePlan { robot, omni, steps } = plan(&config.robot, &config.walk, &config.course)?;
     let ev = Evaluator::new(
         robot.clone(),
         config.protocol.resolve_commanded("a course")?,
@@ -185,13 +218,7 @@ pub fn course(config: &CourseConfig) -> Result<CourseRun> {
         config.trials,
         config.seed,
     );
-    let plain: Vec<CourseResult> = results.iter().map(|r| r.0.clone()).collect();
-    Ok(CourseRun {
-        robot: robot.name().to_string(),
-        summary: summarize(&steps, &plain),
-        steps,
-        results,
-    })
+    Ok(CourseRun::new(robot.name(), steps, results))
 }
 
 /// The X–Y chart of every trial's path (start frame) over the planned path.

@@ -66,6 +66,8 @@ pub struct Trial {
 const BACKWARD: [f64; 5] = [0.6, 0.4, 0.2, 0.1, 0.0];
 const LATERAL: [f64; 4] = [0.16, 0.12, 0.08, 0.04];
 const TURN: [f64; 4] = [1.0, 0.75, 0.5, 0.25];
+/// Strides tried for stepping in place, smallest first (0: no swing).
+const STEPPING: [f64; 8] = [0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7];
 
 /// Learns an omni walk; `progress` hears of each candidate measured.
 pub fn learn(
@@ -147,31 +149,42 @@ pub fn learn(
             fwd.achieved[0]
         );
     }
-    // Stepping with no swing: its drift sets the stride that steps in place.
-    let still = measure(
-        "stepping",
-        0.0,
-        unit,
-        Command {
-            vx: 1e-9,
-            vy: 0.0,
-            wz: 0.0,
-        },
-    );
-    if still.falls > 0 {
+    // Stepping with no swing: its drift sets the stride that steps in place. A robot that falls
+    // stepping with no swing (the T1's walks) steps with the smallest stride that stays up.
+    let mut stepping = None;
+    for z in STEPPING {
+        let t = measure(
+            "stepping",
+            z,
+            OmniSettings {
+                stride_zero: z,
+                ..unit
+            },
+            Command {
+                vx: 1e-9,
+                vy: 0.0,
+                wz: 0.0,
+            },
+        );
+        if t.falls == 0 {
+            stepping = Some(t);
+            break;
+        }
+    }
+    let Some(still) = stepping else {
         bail!(
-            "{walk_name} on {}: stepping in place falls ({} of {} trials)",
+            "{walk_name} on {}: stepping in place falls at every stride tried ({:?}, {} trials each)",
             robot.name(),
-            still.falls,
+            STEPPING,
             config.trials
         );
-    }
-    let (v0, v1) = (still.achieved[0], fwd.achieved[0]);
-    let zero = (-v0 / (v1 - v0)).clamp(-0.9, 0.9);
-    let unit = OmniSettings {
-        stride_zero: zero,
-        ..unit
     };
+    // Where the drift crosses zero between that stride and the straight walk's, but never a
+    // stride below the smallest that stayed up.
+    let (z0, v0, v1) = (still.value, still.achieved[0], fwd.achieved[0]);
+    let zero = (z0 + (1.0 - z0) * (-v0 / (v1 - v0)))
+        .max(if z0 > 0.0 { z0 } else { -0.9 })
+        .clamp(-0.9, 0.9);
     // The largest candidate whose trials all stayed up and moved the right way.
     let mut largest = |term: &'static str,
                        candidates: &[f64],

@@ -66,17 +66,30 @@ pub fn run(a: CourseArgs) -> Result<()> {
         protocol: a.protocol.spec(),
     };
     let r = course(&config)?;
+    print_course(&a.walk, &a.course, &r, a.json, a.plot.as_deref(), "")
+}
+
+/// Prints a course's trials (a summary line and one per step, or one JSON object) and writes its
+/// X–Y chart to `plot` if given; `place` names where it was played (" in rcssservermj").
+pub fn print_course(
+    walk: &str,
+    course: &std::path::Path,
+    r: &study::course::CourseRun,
+    json: bool,
+    plot: Option<&std::path::Path>,
+    place: &str,
+) -> Result<()> {
     let mut files = Vec::new();
-    if let Some(base) = &a.plot {
-        let title = format!("{} on {}: {}", a.walk, r.robot, a.course.display());
-        files.extend(course_chart(&title, &r).write(base)?);
+    if let Some(base) = plot {
+        let title = format!("{walk} on {}{place}: {}", r.robot, course.display());
+        files.extend(course_chart(&title, r).write(base)?);
     }
     let s = &r.summary;
-    if a.json {
+    if json {
         println!(
             "{}",
             json!({
-                "robot": r.robot, "walk": a.walk, "course": a.course, "summary": s,
+                "robot": r.robot, "walk": walk, "course": course, "summary": s,
                 "trials": r.results.iter().map(|(t, _)| json!({
                     "completed": t.completed, "time": t.time, "fell": t.fell,
                     "unstable": t.unstable, "path_rms": t.path_rms, "heading_rms": t.heading_rms,
@@ -88,11 +101,10 @@ pub fn run(a: CourseArgs) -> Result<()> {
         return Ok(());
     }
     println!(
-        "{} on {}, {}: {} trials, {} completed, {} fell; time {}; path RMS {:.3} m, heading RMS \
-         {:.3} rad",
-        a.walk,
+        "{walk} on {}{place}, {}: {} trials, {} completed, {} fell; time {}; path RMS {:.3} m, \
+         heading RMS {:.3} rad",
         r.robot,
-        a.course.display(),
+        course.display(),
         s.trials,
         s.completed,
         s.falls,

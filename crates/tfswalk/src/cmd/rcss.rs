@@ -28,6 +28,69 @@ pub enum RcssCmd {
     /// The Table 11 protocol inside the server: N trials (re-placed through the monitor, 1.5 s
     /// settling, 20 s, the robot's fall rule), with the statistics and JSON keys of `evaluate`.
     Evaluate(RcssEvaluateArgs),
+    /// Play a course (as `tfswalk course` does in process) inside the server: commands with
+    /// durations, waypoints or random commands; completion, path and heading error, tracking per
+    /// step, falls. Each trial starts at (-4, -2) facing +x, re-placed through the monitor.
+    Course(RcssCourseArgs),
+    /// Join a server as a player and walk as told by JSON lines on standard input —
+    /// {"vx":0.5,"vy":0.0,"wz":0.3} (m/s, m/s, rad/s; absent components 0; all 0 stops and
+    /// stands) or {"goto":[x, y, heading]} (field frame, m and rad; stands when there) — printing
+    /// its state every 20 ms cycle as a JSON line {"t", "x", "y", "heading", "fallen", "command",
+    /// "mode"} (the server's ground truth). A bad line is reported on stderr and ignored. End of
+    /// input stops the robot and disconnects. Several agents (different --unum) can play in one
+    /// server at once.
+    Agent(AgentArgs),
+}
+
+/// `tfswalk rcss course` flags.
+#[derive(Args)]
+pub struct RcssCourseArgs {
+    /// The league robot: t1 or k1 (or a robot file whose model is rcsssmj:T1 / rcsssmj:K1).
+    #[arg(long, default_value = "t1")]
+    robot: String,
+    /// The commanded walk: a preset (omni:<robot>) or an omni walk file (tfswalk omni learn).
+    #[arg(long)]
+    walk: String,
+    /// The course file (see courses/).
+    #[arg(long)]
+    course: PathBuf,
+    /// Trials (trial r of seed s from noise stream (s, 0, r), as in process).
+    #[arg(long, default_value_t = 1)]
+    trials: usize,
+    /// Seed of the trials' noise (pose jitter, actuator noise; the server cannot push).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Write the X-Y chart of the paths over the planned one here (PATH.png and PATH.svg).
+    #[arg(long, value_name = "PATH")]
+    plot: Option<PathBuf>,
+    /// Print the summary as JSON (the keys of `tfswalk course --json`).
+    #[arg(long)]
+    json: bool,
+    #[command(flatten)]
+    server: ServerArgs,
+}
+
+/// `tfswalk rcss agent` flags.
+#[derive(Args)]
+pub struct AgentArgs {
+    /// The league robot: t1 or k1 (or a robot file whose model is rcsssmj:T1 / rcsssmj:K1).
+    #[arg(long, default_value = "t1")]
+    robot: String,
+    /// The commanded walk: a preset (omni:<robot>) or an omni walk file (tfswalk omni learn).
+    #[arg(long)]
+    walk: String,
+    /// Team name for the server's init.
+    #[arg(long, default_value = "tfswalk")]
+    team: String,
+    /// Player number (1 to 11; unique in the team).
+    #[arg(long, default_value_t = 7)]
+    unum: u32,
+    /// Where the player is placed through the monitor before it walks: x,y,heading (m, m, rad,
+    /// field frame). Default: x = -10, y = 2·unum - 12, facing +x.
+    #[arg(long, value_name = "X,Y,HEADING", allow_hyphen_values = true)]
+    start: Option<String>,
+    #[command(flatten)]
+    server: ServerArgs,
 }
 
 /// `tfswalk rcss serve` flags.
@@ -118,6 +181,8 @@ pub struct RcssEvaluateArgs {
 pub fn run(c: RcssCmd) -> Result<()> {
     match c {
         RcssCmd::Serve(a) => serve(a),
+        RcssCmd::Course(a) => course(a),
+        RcssCmd::Agent(a) => agent(a),
         RcssCmd::Play(a) => {
             study::limits::seconds("--seconds", a.seconds, false)?;
             let cfg = ExperimentConfig {
@@ -175,6 +240,145 @@ pub fn run(c: RcssCmd) -> Result<()> {
             )
         }
     }
+}
+
+/// `tfswalk rcss course`: the course's trials in the server.
+fn course(a: RcssCourseArgs) -> Result<()> {
+    study::limits::trials("--trials", a.trials)?;
+    let (at, timeout) = server_at(&a.server)?;
+    let plan = study::course::plan(&a.robot, &a.walk, &a.course)?;
+    let results = rcss::evaluate::league_course(
+        &plan.robot,
+        &plan.omni.omni_walk(),
+        &plan.steps,
+        a.trials,
+        a.seed,
+        &league_protocol(),
+        &at,
+        timeout,
+    )?;
+    let run = study::course::CourseRun::new(plan.robot.name(), plan.steps, results);
+    super::course::print_course(
+        &a.walk,
+        &a.course,
+        &run,
+        a.json,
+        a.plot.as_deref(),
+        " in rcssservermj",
+    )
+}
+
+/// Parses `x,y,heading` (m, m, rad) after `--start`.
+fn parse_start(s: &str) -> Result<[f64; 3]> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|p| p.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .ok()
+        .filter(|v: &Vec<f64>| v.len() == 3 && v.iter().all(|x| x.is_finite()))
+        .with_context(|| format!("--start {s}: expected x,y,heading (m, m, rad), e.g. -5,0,0"))?;
+    Ok([v[0], v[1], v[2]])
+}
+
+/// `tfswalk rcss agent`: a player walking as standard input tells it.
+fn agent(a: AgentArgs) -> Result<()> {
+    use rcss::agent::{Agent, Order};
+    use std::io::{BufRead, Write};
+    anyhow::ensure!(
+        (1..=11).contains(&a.unum),
+        "--unum {}: must be a player number in 1..=11",
+        a.unum
+    );
+    let start = match &a.start {
+        Some(s) => parse_start(s)?,
+        None => [-10.0, 2.0 * a.unum as f64 - 12.0, 0.0],
+    };
+    let robot = load_robot(&a.robot)?;
+    let omni = study::course::load_omni(&a.walk)?;
+    let (at, timeout) = server_at(&a.server)?;
+    let mut own = None;
+    let (agent_addr, monitor_addr) = match at {
+        ServerAt::Addresses { agent, monitor } => (agent, monitor),
+        ServerAt::Own(mode) => {
+            let s = Server::start_in(mode, Duration::from_secs(60))?;
+            eprintln!(
+                "started rcssservermj: agent {} monitor {}",
+                s.agent_addr(),
+                s.monitor_addr()
+            );
+            let addrs = (s.agent_addr(), s.monitor_addr());
+            own = Some(s);
+            addrs
+        }
+    };
+    let setup = rcss::TrialSetup {
+        team: a.team.clone(),
+        unum: a.unum,
+        timeout,
+        ..Default::default()
+    };
+    let mut player = Agent::join(
+        &robot,
+        &omni.omni_walk(),
+        &agent_addr,
+        &monitor_addr,
+        setup,
+        start,
+    )?;
+    // Standard input on its own thread: the cycle never waits for it.
+    let (tx, rx) = std::sync::mpsc::channel::<String>();
+    std::thread::spawn(move || {
+        for line in std::io::stdin().lock().lines() {
+            let Ok(line) = line else { break };
+            if tx.send(line).is_err() {
+                break;
+            }
+        }
+    });
+    let mut out = std::io::stdout().lock();
+    let mut ended = false;
+    loop {
+        loop {
+            match rx.try_recv() {
+                Ok(line) if line.trim().is_empty() => {}
+                Ok(line) => {
+                    if let Err(e) = Order::from_json(&line).and_then(|o| player.order(o)) {
+                        eprintln!("{}", serde_json::json!({ "error": e, "line": line }));
+                    }
+                }
+                Err(std::sync::mpsc::TryRecvError::Empty) => break,
+                Err(std::sync::mpsc::TryRecvError::Disconnected) => {
+                    if !ended {
+                        ended = true;
+                        player
+                            .order(Order::Command(gait::omni::Command::STOP))
+                            .expect("the zero command is in every range");
+                    }
+                    break;
+                }
+            }
+        }
+        let state = player.cycle()?;
+        // A reader that went away ends the input as its end does.
+        if writeln!(out, "{}", state.to_json())
+            .and_then(|()| out.flush())
+            .is_err()
+            && !ended
+        {
+            ended = true;
+            player
+                .order(Order::Command(gait::omni::Command::STOP))
+                .expect("the zero command is in every range");
+        }
+        if ended && (player.standing() || state.fallen) {
+            break;
+        }
+    }
+    player.close();
+    if let Some(mut s) = own {
+        s.stop();
+    }
+    Ok(())
 }
 
 fn serve(a: ServeArgs) -> Result<()> {
