@@ -78,11 +78,11 @@ impl Command {
 pub struct Range {
     /// Forward speed at stride 1 (m/s, > 0): the straight walk's own speed.
     pub forward: f64,
-    /// Backward speed at stride −1 (m/s, > 0).
+    /// Backward speed at the backward stride (m/s, ≥ 0; 0: the walk does not walk backwards).
     pub backward: f64,
-    /// Sideways speed at sidestep 1, either way (m/s, > 0).
+    /// Sideways speed at sidestep 1, either way (m/s, ≥ 0; 0: no sidestep).
     pub lateral: f64,
-    /// Turning rate at turning 1, either way (rad/s, > 0).
+    /// Turning rate at turning 1, either way (rad/s, ≥ 0; 0: no turning).
     pub turn: f64,
 }
 
@@ -111,10 +111,18 @@ impl OmniSettings {
     pub fn check(&self) -> Result<(), String> {
         let r = &self.range;
         for (name, v) in [
-            ("range.forward", r.forward),
             ("range.backward", r.backward),
             ("range.lateral", r.lateral),
             ("range.turn", r.turn),
+        ] {
+            if !(v.is_finite() && (0.0..=100.0).contains(&v)) {
+                return Err(format!(
+                    "{name} = {v}: must be a number in [0, 100] (0: the walk has no such command)"
+                ));
+            }
+        }
+        for (name, v) in [
+            ("range.forward", r.forward),
             ("accel[0]", self.accel[0]),
             ("accel[1]", self.accel[1]),
             ("accel[2]", self.accel[2]),
@@ -148,9 +156,11 @@ impl OmniSettings {
                 ))
             }
         };
-        within("vx", c.vx, -r.backward, r.forward, "m/s")?;
-        within("vy", c.vy, -r.lateral, r.lateral, "m/s")?;
-        within("wz", c.wz, -r.turn, r.turn, "rad/s")
+        // A range of 0 (no such command) reads [0, …], not [-0, …].
+        let neg = |v: f64| if v == 0.0 { 0.0 } else { -v };
+        within("vx", c.vx, neg(r.backward), r.forward, "m/s")?;
+        within("vy", c.vy, neg(r.lateral), r.lateral, "m/s")?;
+        within("wz", c.wz, neg(r.turn), r.turn, "rad/s")
     }
 
     /// The scales (stride s_x, sidestep s_y, turning s_w) of command `c`.
@@ -164,7 +174,9 @@ impl OmniSettings {
         } else {
             z - (z + self.backward_stride) * (-c.vx) / r.backward
         };
-        [sx, c.vy / r.lateral, c.wz / r.turn]
+        // A command the walk does not have (range 0) is always 0, so its scale is 0.
+        let per = |v: f64, range: f64| if range > 0.0 { v / range } else { 0.0 };
+        [sx, per(c.vy, r.lateral), per(c.wz, r.turn)]
     }
 }
 
@@ -477,8 +489,32 @@ mod tests {
         );
         assert!(p.target().is_stop());
         let mut bad = walk().settings;
-        bad.range.turn = 0.0;
-        assert!(bad.check().unwrap_err().starts_with("range.turn = 0"));
+        bad.range.turn = -0.1;
+        assert!(bad.check().unwrap_err().starts_with("range.turn = -0.1"));
+        bad.range.turn = 0.8;
+        bad.range.forward = 0.0;
+        assert!(bad.check().unwrap_err().starts_with("range.forward = 0"));
+        // A walk without a command (range 0) takes only 0 there, and plays it as no scale.
+        let mut none = walk().settings;
+        none.range.lateral = 0.0;
+        none.check().unwrap();
+        assert_eq!(
+            none.check_command(Command {
+                vx: 0.1,
+                vy: 0.05,
+                wz: 0.0
+            })
+            .unwrap_err(),
+            "vy = 0.05: must be in [0, 0] m/s (the walk's range)"
+        );
+        assert_eq!(
+            none.scales(Command {
+                vx: 0.3,
+                vy: 0.0,
+                wz: 0.0
+            }),
+            [1.0, 0.0, 0.0]
+        );
     }
 }
 

@@ -345,6 +345,14 @@ impl GoTo {
         if dist <= self.tolerance {
             (vx, vy) = (0.0, 0.0);
         }
+        // A walk without sidestep or backward commands (range 0) gets none: it faces the
+        // target and walks forward.
+        if r.lateral == 0.0 {
+            vy = 0.0;
+        }
+        if vx < 0.0 && r.backward == 0.0 {
+            vx = 0.0;
+        }
         // One factor for both, so the robot walks straight at the target, and no faster than it
         // can stop in the distance left with the walk's deceleration limit (v² = 2·a·d).
         let lim_x = if vx >= 0.0 { r.forward } else { r.backward };

@@ -8,15 +8,16 @@
 //! start frame (the heading the robot had when walking began) and its measured turn ψ
 //! (unwrapped, rad):
 //!
-//! * progress P = p · u, u the unit vector towards p*(Δt) (0 when the command stays in place);
+//! * progress P = min(p · u, |p*(Δt)|), u the unit vector towards p*(Δt): the way made along the
+//!   commanded path, up to the commanded distance (0 when the command stays in place);
 //! * position error E = |p − p*(Δt)| — the mean velocity error × Δt;
 //! * heading error H = |ψ − ψ*(Δt)| — the mean yaw-rate error × Δt;
 //!
 //! F = P − E − w·H + 0.1·Δt − ΣP, with w = `yaw_weight` metres per radian and the paper's
 //! punishments: P1 (fell), P2 (posture not held while settling) and P3 (stayed in place) when
 //! the command moves at least `stayed_threshold` over the walk but the progress is below it. At
-//! c = (v, 0, 0) a walk at the commanded speed scores v·Δt + 0.1·Δt; a faster one no more (its
-//! overshoot is error), a slower one 2x − v·Δt.
+//! c = (v, 0, 0) a straight walk of x metres scores v·Δt − 2·|x − v·Δt| + 0.1·Δt: the commanded
+//! speed is the best, a faster walk loses as a slower one does.
 
 use crate::experiment::ExperimentConfig;
 use serde::{Deserialize, Serialize};
@@ -46,7 +47,7 @@ pub struct Tracked {
     pub moved: [f64; 2],
     /// Turn while walking (rad, unwrapped, counter-clockwise).
     pub turned: f64,
-    /// Progress P along the commanded path (m).
+    /// Progress P along the commanded path, up to the commanded distance (m).
     pub progress: f64,
     /// Position error E (m).
     pub position_error: f64,
@@ -103,7 +104,7 @@ impl Tracking {
         let [px, py, pa] = self.plan(time);
         let len = px.hypot(py);
         let progress = if len > 1e-12 {
-            (moved[0] * px + moved[1] * py) / len
+            ((moved[0] * px + moved[1] * py) / len).min(len)
         } else {
             0.0
         };
@@ -162,8 +163,8 @@ mod tests {
         let on = score(10.0, 0.0, 0.0);
         assert!((on - 10.0).abs() < 1e-12);
         assert!(
-            (score(12.0, 0.0, 0.0) - 10.0).abs() < 1e-12,
-            "overshoot gains nothing"
+            (score(12.0, 0.0, 0.0) - 8.0).abs() < 1e-12,
+            "overshoot loses: vT - 2(x - vT)"
         );
         assert!((score(8.0, 0.0, 0.0) - 6.0).abs() < 1e-12, "2x - vT");
         assert!(score(10.0, 1.0, 0.0) < on);

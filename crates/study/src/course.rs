@@ -15,7 +15,11 @@ use std::sync::Arc;
 
 /// The omni walks that ship, by preset name (made by `tfswalk omni learn`; the command is in
 /// each file's provenance).
-pub const OMNI: &[(&str, &str)] = &[("omni:nao", include_str!("../../../robots/nao/omni.json"))];
+pub const OMNI: &[(&str, &str)] = &[
+    ("omni:nao", include_str!("../../../robots/nao/omni.json")),
+    ("omni:t1", include_str!("../../../robots/t1/omni.json")),
+    ("omni:k1", include_str!("../../../robots/k1/omni.json")),
+];
 
 /// Resolves an omni walk: a preset (`omni:<robot>`) or an omni walk file (JSON).
 pub fn load_omni(arg: &str) -> Result<OmniFile> {

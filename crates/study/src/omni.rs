@@ -64,8 +64,8 @@ pub struct Trial {
 /// Candidate values of each term (the backward ones: b, the negated stride at full backward
 /// speed; 0 steps with no swing, which already walks backwards on the robots here).
 const BACKWARD: [f64; 5] = [0.6, 0.4, 0.2, 0.1, 0.0];
-const LATERAL: [f64; 4] = [0.16, 0.12, 0.08, 0.04];
-const TURN: [f64; 4] = [1.0, 0.75, 0.5, 0.25];
+const LATERAL: [f64; 5] = [0.16, 0.12, 0.08, 0.04, 0.02];
+const TURN: [f64; 6] = [1.0, 0.75, 0.5, 0.25, 0.15, 0.1];
 /// Strides tried for stepping in place, smallest first (0: no swing).
 const STEPPING: [f64; 8] = [0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7];
 
@@ -185,24 +185,25 @@ pub fn learn(
     let zero = (z0 + (1.0 - z0) * (-v0 / (v1 - v0)))
         .max(if z0 > 0.0 { z0 } else { -0.9 })
         .clamp(-0.9, 0.9);
-    // The largest candidate whose trials all stayed up and moved the right way.
+    let unit = OmniSettings {
+        stride_zero: zero,
+        ..unit
+    };
+    // The largest candidate whose trials all stayed up and moved the right way; none: the walk
+    // has no such command (its range 0).
     let mut largest = |term: &'static str,
                        candidates: &[f64],
                        set: fn(OmniSettings, f64) -> OmniSettings,
                        command: [f64; 3],
                        moved: fn(&Trial) -> bool|
-     -> Result<Trial> {
+     -> Option<Trial> {
         for &v in candidates {
             let t = measure(term, v, set(unit, v), Command::from_array(command));
             if t.falls == 0 && moved(&t) {
-                return Ok(t);
+                return Some(t);
             }
         }
-        bail!(
-            "{walk_name} on {}: no {term} candidate stayed up in all {} trials",
-            robot.name(),
-            config.trials
-        )
+        None
     };
     let back = largest(
         "backward",
@@ -213,7 +214,7 @@ pub fn learn(
         },
         [-1.0, 0.0, 0.0],
         |t| t.achieved[0] < 0.0,
-    )?;
+    );
     let side = largest(
         "lateral",
         &LATERAL,
@@ -223,7 +224,7 @@ pub fn learn(
         },
         [0.0, 1.0, 0.0],
         |t| t.achieved[1].abs() > 0.005,
-    )?;
+    );
     let turn = largest(
         "turn",
         &TURN,
@@ -233,23 +234,30 @@ pub fn learn(
         },
         [0.0, 0.0, 1.0],
         |t| t.achieved[2].abs() > 0.02,
-    )?;
+    );
+    // A term whose every candidate fell is absent: range 0 (the walk refuses such commands).
     let range = Range {
         forward: fwd.achieved[0],
-        backward: -back.achieved[0],
-        lateral: side.achieved[1].abs(),
-        turn: turn.achieved[2].abs(),
+        backward: back.map_or(0.0, |t| -t.achieved[0]),
+        lateral: side.map_or(0.0, |t| t.achieved[1].abs()),
+        turn: turn.map_or(0.0, |t| t.achieved[2].abs()),
     };
+    let or_one = |v: f64| if v > 0.0 { v } else { 1.0 };
     let settings = OmniSettings {
         range,
         stride_zero: zero,
-        backward_stride: back.value,
-        lateral_roll: side.value * side.achieved[1].signum(),
-        turn_stride: turn.value * turn.achieved[2].signum(),
+        // Without a backward command the stride never goes below stepping in place.
+        backward_stride: back.map_or(-zero, |t| t.value),
+        lateral_roll: side.map_or(0.0, |t| t.value * t.achieved[1].signum()),
+        turn_stride: turn.map_or(0.0, |t| t.value * t.achieved[2].signum()),
         // Sideways and turning: the whole range in a second; forward and back in four (a fast
         // walk that stops in a second falls: measured on the Nao, courses/mixed.toml fell 10 of
         // 10 from 0.41 m/s with 0.81 m/s², 0 of 6 with 0.2 m/s²).
-        accel: [range.forward / 4.0, range.lateral, range.turn],
+        accel: [
+            range.forward / 4.0,
+            or_one(range.lateral),
+            or_one(range.turn),
+        ],
     };
     settings.check().map_err(anyhow::Error::msg)?;
     let file = OmniFile {

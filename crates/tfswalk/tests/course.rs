@@ -190,6 +190,6 @@ fn bad_courses_and_walks_fail_with_one_clear_line() {
             "--course",
             &course("mixed.toml"),
         ],
-        "omni.range.turn = -1: must be a number in (0, 100]",
+        "omni.range.turn = -1: must be a number in [0, 100] (0: the walk has no such command)",
     );
 }

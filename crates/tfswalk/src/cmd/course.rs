@@ -200,5 +200,17 @@ pub fn run_omni(c: OmniCmd) -> Result<()> {
         r.lateral,
         r.turn
     );
+    for (term, v) in [
+        ("backward", r.backward),
+        ("sideways", r.lateral),
+        ("turning", r.turn),
+    ] {
+        if v == 0.0 {
+            eprintln!(
+                "note: every {term} candidate fell: the walk has no {term} command (range 0; \
+                 such commands are refused)"
+            );
+        }
+    }
     Ok(())
 }
