@@ -112,6 +112,9 @@ pub struct GaitFile {
     pub transfer: Transfer,
     /// Closed-loop heading hold (`"heading_hold": {"gain": K}`); absent: open-loop, as the paper.
     pub heading: Option<HeadingHold>,
+    /// Balance feedback (`"balance": {"ankle_pitch": [kp, kd], …}`, [`crate::balance`]); absent:
+    /// none, as the paper.
+    pub balance: Option<crate::balance::Balance>,
     /// Steps (half-periods) of the start-up amplitude ramp (`"startup": {"ramp_steps": N}`); the
     /// paper's 3 when absent. Part of the walk: it is what a robot plays from standing.
     pub ramp_steps: f64,
@@ -138,6 +141,8 @@ struct Wire {
     transfer: Option<WireTransfer>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     heading_hold: Option<HeadingHold>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    balance: Option<crate::balance::Balance>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     startup: Option<WireStartup>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -230,6 +235,7 @@ impl GaitFile {
             space: None,
             transfer: Transfer::default(),
             heading: None,
+            balance: None,
             ramp_steps: PAPER_RAMP_STEPS,
             description: None,
             provenance: None,
@@ -241,6 +247,7 @@ impl GaitFile {
         let mut g = Gait::new(self.model, self.transfer.apply(&self.params));
         g.knee = self.knee;
         g.heading = self.heading;
+        g.balance = self.balance;
         g.startup.ramp_steps = self.ramp_steps;
         g
     }
@@ -303,6 +310,7 @@ impl GaitFile {
             space: wire.space,
             transfer,
             heading: wire.heading_hold,
+            balance: wire.balance,
             ramp_steps: wire.startup.map_or(PAPER_RAMP_STEPS, |s| s.ramp_steps),
             description: wire.description,
             provenance: wire.provenance,
@@ -355,6 +363,12 @@ impl GaitFile {
                 format!("must be a finite number, got {}", h.gain),
             );
         }
+        if let Some(b) = &self.balance
+            && let Err(e) = b.check()
+        {
+            let (field, msg) = e.split_once(" = ").unwrap_or((&e, ""));
+            return bad(field, msg.to_string());
+        }
         if !(self.ramp_steps.is_finite() && self.ramp_steps >= 0.0) {
             return bad(
                 "startup.ramp_steps",
@@ -396,6 +410,7 @@ impl GaitFile {
                 period: self.transfer.period,
             }),
             heading_hold: self.heading,
+            balance: self.balance,
             startup: (self.ramp_steps != PAPER_RAMP_STEPS).then_some(WireStartup {
                 ramp_steps: self.ramp_steps,
             }),
@@ -447,6 +462,11 @@ mod tests {
         };
         g.knee = KneeVariant::Smooth;
         g.heading = Some(HeadingHold { gain: 1.5 });
+        g.balance = Some(crate::Balance {
+            ankle_pitch: [0.2, 0.05],
+            limit: 0.1,
+            ..Default::default()
+        });
         g.ramp_steps = 6.0;
         g.description = Some("test".into());
         g.provenance = Some(json!({"seed": 3}));
@@ -454,6 +474,15 @@ mod tests {
         assert_eq!(back, g);
         assert_eq!(back.gait().heading, Some(HeadingHold { gain: 1.5 }));
         assert_eq!(back.gait().startup.ramp_steps, 6.0);
+        assert_eq!(back.gait().balance, g.balance);
+        let mut v = g.to_json();
+        v["balance"]["hip_roll"] = json!([0.1, 99.0]);
+        assert_eq!(
+            err(v.clone()),
+            "field 'balance.hip_roll[1]': 99: must be a number in [-10, 10]"
+        );
+        v["balance"] = json!({"ankle": [1, 2]});
+        assert!(err(v).contains("unknown field 'balance.ankle'"));
         let dir = std::env::temp_dir().join(format!("gaitfile-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join("g.json");

@@ -8,6 +8,8 @@
 //! * [`file`](mod@file) — gait files (JSON) with optional transfer adjustments.
 //! * [`preset`](mod@preset) — the paper's published best parameter sets (Tables 6 and 10).
 //! * [`steer`] — heading hold: optional closed-loop steering (this project's, not the paper's).
+//! * [`balance`] — balance feedback: ankle and hip corrections from the torso's tilt and rate
+//!   (this project's, not the paper's).
 //! * [`omni`] — the commanded walk: forward, backward, sideways and turning speed set a straight
 //!   walk's terms, played under changing commands with rate limits (this project's).
 //! * [`template`] — a walk without its parameter values (model, knee, heading hold, start-up).
@@ -40,6 +42,7 @@
 //! assert!(targets.iter().all(|q| q.is_finite()));
 //! ```
 
+pub mod balance;
 pub mod file;
 pub mod model;
 pub mod omni;
@@ -49,6 +52,7 @@ pub mod steer;
 pub mod template;
 pub mod tfs;
 
+pub use balance::{Balance, BalanceState};
 pub use file::{GaitFile, GaitFileError, Transfer};
 pub use model::{Model, Param, Params};
 pub use preset::{LEARNED, PAPER_PRESET_KNEE, PRESETS, preset, preset_names};

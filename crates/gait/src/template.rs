@@ -45,6 +45,9 @@ pub struct WalkTemplate {
     /// Steps (half-periods) of the start-up amplitude ramp (the paper's 3).
     #[serde(default = "paper_ramp", skip_serializing_if = "is_paper_ramp")]
     pub ramp_steps: f64,
+    /// Balance feedback with fixed gains ([`crate::balance`]); `None`: none, the paper's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub balance: Option<crate::balance::Balance>,
 }
 
 impl WalkTemplate {
@@ -55,6 +58,7 @@ impl WalkTemplate {
             knee: KneeVariant::Paper,
             heading_hold: None,
             ramp_steps: PAPER_RAMP_STEPS,
+            balance: None,
         }
     }
 
@@ -74,6 +78,9 @@ impl WalkTemplate {
                 h.gain
             ));
         }
+        if let Some(b) = &self.balance {
+            b.check()?;
+        }
         Ok(())
     }
 
@@ -82,6 +89,7 @@ impl WalkTemplate {
         let mut g = Gait::new(self.model, params);
         g.knee = self.knee;
         g.heading = self.heading_hold;
+        g.balance = self.balance;
         g.startup.ramp_steps = self.ramp_steps;
         g
     }
@@ -91,6 +99,7 @@ impl WalkTemplate {
         let mut g = GaitFile::new(self.model, params);
         g.knee = self.knee;
         g.heading = self.heading_hold;
+        g.balance = self.balance;
         g.ramp_steps = self.ramp_steps;
         g
     }
@@ -102,6 +111,7 @@ impl WalkTemplate {
             knee: file.knee,
             heading_hold: file.heading,
             ramp_steps: file.ramp_steps,
+            balance: file.balance,
         }
     }
 }

@@ -173,6 +173,10 @@ pub struct Gait {
     /// [`crate::steer`]); `None` plays the pattern open-loop, as the paper does.
     #[serde(default)]
     pub heading: Option<crate::steer::HeadingHold>,
+    /// Balance feedback from the torso's tilt and rate (this project's; see [`crate::balance`]);
+    /// `None`: none, as the paper.
+    #[serde(default)]
+    pub balance: Option<crate::balance::Balance>,
 }
 
 /// The left leg's and arm's angles at one phase (before mirroring).
@@ -197,6 +201,7 @@ impl Gait {
             knee: KneeVariant::Paper,
             startup: StartUp::default(),
             heading: None,
+            balance: None,
         }
     }
 

@@ -127,6 +127,8 @@ pub struct Agent<'r> {
     rng: ChaCha8Rng,
     ticks: usize,
     settle_ticks: usize,
+    balance: Option<gait::BalanceState>,
+    last: Option<sim::episode::Sensed>,
 }
 
 /// Seconds the player takes to move from its rest pose into the walk's initial posture after it
@@ -168,6 +170,8 @@ impl<'r> Agent<'r> {
             rng: ChaCha8Rng::seed_from_u64(0),
             ticks: 0,
             settle_ticks: ticks(SETTLE_S, CYCLE),
+            balance: gait::BalanceState::of(&gait),
+            last: None,
         })
     }
 
@@ -224,7 +228,12 @@ impl<'r> Agent<'r> {
                 }
             }
             let t = (self.ticks - self.settle_ticks) as f64 * CYCLE;
-            self.player.targets(t)
+            let mut cmd = self.player.targets(t);
+            // Balance feedback from the last perception, as in the walk task.
+            if let (Some(b), Some(s)) = (self.balance.as_mut(), self.last) {
+                b.apply(s.quat, s.gyro, &mut cmd);
+            }
+            cmd
         };
         let sensed = act(
             &mut self.session,
@@ -237,6 +246,9 @@ impl<'r> Agent<'r> {
             None,
         )?;
         self.ticks += 1;
+        if !settling {
+            self.last = Some(sensed);
+        }
         let (p, q) = (sensed.pos, sensed.quat);
         Ok(State {
             t: self.ticks as f64 * CYCLE,

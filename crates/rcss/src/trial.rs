@@ -283,6 +283,8 @@ impl Plant for Session<'_> {
             pos,
             quat,
             up: up_z(quat),
+            // The perceived gyro is in deg/s, torso frame.
+            gyro: self.last.gyro.unwrap_or_default().map(f64::to_radians),
             diverged: false,
         })
     }

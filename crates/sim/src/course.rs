@@ -515,6 +515,8 @@ pub fn run_course<P: Plant>(
         gait,
         settings: walk.settings,
     });
+    let mut balance = gait::BalanceState::of(&gait);
+    let mut last: Option<crate::episode::Sensed> = None;
     let mut t = 0.0;
     // The planned pose (commands integrated), and the squared errors.
     let mut plan = [0.0f64; 3];
@@ -542,7 +544,11 @@ pub fn run_course<P: Plant>(
             };
             // The controller's command is within range by construction; a script's was checked.
             let _ = player.command(command);
-            let cmd = player.targets(t);
+            let mut cmd = player.targets(t);
+            // Balance feedback from the last period's perception, as in the walk task.
+            if let (Some(b), Some(s)) = (balance.as_mut(), last) {
+                b.apply(s.quat, s.gyro, &mut cmd);
+            }
             let sensed = act(
                 plant,
                 robot,
@@ -554,6 +560,7 @@ pub fn run_course<P: Plant>(
                 log.as_deref_mut().map(|l| &mut l.ctrl),
             )?;
             t += period;
+            last = Some(sensed);
             let (p, q) = (sensed.pos, sensed.quat);
             if let Some(log) = log.as_deref_mut() {
                 log.t.push(cfg.settle_s + t);

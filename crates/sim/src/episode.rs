@@ -25,6 +25,8 @@ pub struct Sensed {
     pub quat: [f64; 4],
     /// The z component of the torso's up axis (1 upright, 0 lying).
     pub up: f64,
+    /// The torso's angular velocity in its own frame (rad/s): what a gyro reads.
+    pub gyro: [f64; 3],
     /// The simulation diverged (NaN/Inf state or a bad acceleration): scored as a fall.
     pub diverged: bool,
 }
@@ -218,6 +220,8 @@ pub fn run_episode<P: Plant>(
     let (mut x0, mut y0) = (start.at[0], start.at[1]);
     let mut result = RunResult::empty();
     let mut heading = gait::HeadingFilter::of(&gait);
+    let mut balance = gait::BalanceState::of(&gait);
+    let mut last: Option<Sensed> = None;
     // The tracking fitness's heading: at the start of walking, the last one, the turn so far.
     let mut yaw = [0.0f64; 3];
     for tick in 0..settle_ticks + walk_ticks {
@@ -238,6 +242,10 @@ pub fn run_episode<P: Plant>(
             let (_, q) = plant.torso()?;
             h.apply(&gait, gait::steer::yaw_of(q), period, &mut cmd);
         }
+        // Balance feedback from the last period's perception (the torso's tilt and gyro).
+        if walking && let (Some(b), Some(s)) = (balance.as_mut(), last) {
+            b.apply(s.quat, s.gyro, &mut cmd);
+        }
         let sensed = act(
             plant,
             robot,
@@ -248,6 +256,7 @@ pub fn run_episode<P: Plant>(
             &mut targets,
             log.as_deref_mut().map(|l| &mut l.ctrl),
         )?;
+        last = Some(sensed);
         let p = sensed.pos;
         if let Some(log) = log.as_deref_mut() {
             let q = sensed.quat;

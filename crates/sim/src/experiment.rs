@@ -47,6 +47,50 @@ pub struct ExperimentConfig {
     /// The command-tracking fitness instead of eq. 9 ([`crate::tracking`]; absent: eq. 9).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub tracking: Option<Tracking>,
+    /// One push of a given impulse at a given time while walking, beside the random ones (the
+    /// push-recovery measurement, `tfswalk push`); in process only.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub push: Option<ScheduledPush>,
+}
+
+/// One push on the torso while walking: `impulse` N·s over `duration` s (a constant horizontal
+/// force), `at` s after walking began, towards `direction_deg` in the robot's frame at that moment
+/// (0: forward, the push from behind; 90: to the robot's left; 180: backwards; 270: to its right).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScheduledPush {
+    /// When (s after walking began).
+    pub at: f64,
+    /// Impulse (N·s).
+    pub impulse: f64,
+    /// Direction (degrees, robot frame, counter-clockwise from forward).
+    pub direction_deg: f64,
+    /// Duration (s).
+    #[serde(default = "default_push_s")]
+    pub duration: f64,
+}
+
+fn default_push_s() -> f64 {
+    0.1
+}
+
+impl ScheduledPush {
+    /// Checks the fields; the message names the field, its value and its range.
+    pub fn check(&self) -> Result<(), String> {
+        let within = |name: &str, v: f64, lo: f64, hi: f64| {
+            if v.is_finite() && (lo..=hi).contains(&v) {
+                Ok(())
+            } else {
+                Err(format!(
+                    "push.{name} = {v:?}: must be a number in [{lo}, {hi}]"
+                ))
+            }
+        };
+        within("at", self.at, 0.0, crate::validate::MAX_PHASE_S)?;
+        within("impulse", self.impulse, 0.0, 1e4)?;
+        within("direction_deg", self.direction_deg, -360.0, 360.0)?;
+        within("duration", self.duration, 1e-3, 10.0)
+    }
 }
 
 impl Default for ExperimentConfig {
@@ -63,6 +107,7 @@ impl Default for ExperimentConfig {
             noise: NoiseConfig::default(),
             randomization: None,
             tracking: None,
+            push: None,
         }
     }
 }

@@ -64,6 +64,10 @@ pub struct MujocoPlant<'a, M: ModelType> {
     weight: f64,
     push_left: usize,
     push: [f64; 3],
+    /// The scheduled push: its first and last control period of walking (counted from 0) and its
+    /// force in the robot's frame (N).
+    scheduled: Option<(usize, usize, [f64; 2])>,
+    walked: usize,
     warnings_before: i32,
 }
 
@@ -96,6 +100,15 @@ impl<'a, M: ModelType> MujocoPlant<'a, M> {
             weight: robot.mass() * 9.81,
             push_left: 0,
             push: [0.0; 3],
+            scheduled: cfg.push.map(|p| {
+                let period = robot.spec.control_period;
+                let first = (p.at / period).round() as usize;
+                let n = (p.duration / period).round().max(1.0) as usize;
+                let f = p.impulse / (n as f64 * period);
+                let (s, c) = p.direction_deg.to_radians().sin_cos();
+                (first, first + n - 1, [f * c, f * s])
+            }),
+            walked: 0,
             warnings_before,
         }
     }
@@ -181,13 +194,28 @@ impl<M: ModelType> Plant for MujocoPlant<'_, M> {
             self.push = [f * dir.cos(), f * dir.sin(), 0.0];
             self.push_left = (self.push_duration / period).round().max(1.0) as usize;
         }
+        // The scheduled push, in the robot's frame at this moment.
+        let mut scheduled = [0.0; 3];
+        if walking {
+            if let Some((first, last, [fx, fy])) = self.scheduled
+                && (first..=last).contains(&self.walked)
+            {
+                let yaw = gait::steer::yaw_of(self.data.xquat()[robot.torso]);
+                let (s, c) = yaw.sin_cos();
+                scheduled = [c * fx - s * fy, s * fx + c * fy, 0.0];
+            }
+            self.walked += 1;
+        }
         {
             let xfrc = &mut self.data.xfrc_applied_mut()[robot.torso];
-            if self.push_left > 0 {
-                xfrc[..3].copy_from_slice(&self.push);
+            let random = if self.push_left > 0 {
                 self.push_left -= 1;
+                self.push
             } else {
-                xfrc[..3].copy_from_slice(&[0.0; 3]);
+                [0.0; 3]
+            };
+            for i in 0..3 {
+                xfrc[i] = random[i] + scheduled[i];
             }
         }
         self.motors.drive(
@@ -207,10 +235,14 @@ impl<M: ModelType> Plant for MujocoPlant<'_, M> {
         let diverged = self.data.warning()[BAD_QACC].number > self.warnings_before
             || self.data.qpos().iter().any(|v| !v.is_finite());
         let t = robot.torso;
+        // cvel's rotational part is the world frame's; the torso frame's is Rᵀω.
+        let (w, r) = (&self.data.cvel()[t], &self.data.xmat()[t]);
+        let gyro = std::array::from_fn(|i| r[i] * w[0] + r[3 + i] * w[1] + r[6 + i] * w[2]);
         Ok(Sensed {
             pos: self.data.xpos()[t],
             quat: self.data.xquat()[t],
             up: self.data.xmat()[t][8],
+            gyro,
             diverged,
         })
     }

@@ -120,6 +120,9 @@ impl ExperimentConfig {
         if let Some(t) = &self.tracking {
             t.check()?;
         }
+        if let Some(p) = &self.push {
+            p.check()?;
+        }
         if let Some(r) = &self.randomization {
             pair("randomization.friction", r.friction, 0.0, 100.0)?;
             pair("randomization.mass", r.mass, 1e-3, 100.0)?;

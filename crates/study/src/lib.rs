@@ -4,6 +4,7 @@
 //! * [`calibrate`] — a robot replayed against the real SimSpark's logs (`data/simspark/`).
 //! * [`course`] — courses played by a commanded (omni) walk, and the omni walks' names.
 //! * [`omni`] — `omni learn`: an omni walk made from a straight one by measurement.
+//! * [`push`] — push recovery: the largest push a walk survives from each direction.
 //! * [`config`] — [`OptimizeConfig`] and [`EvaluateConfig`], serde values with unknown fields
 //!   refused and errors naming the bad field's path.
 //! * [`protocol`] — the experiment protocol (a file, randomization, pushes).
@@ -49,6 +50,7 @@ pub mod limits;
 pub mod objective;
 pub mod omni;
 pub mod protocol;
+pub mod push;
 pub mod remote;
 pub mod replay;
 pub mod report;

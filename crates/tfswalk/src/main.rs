@@ -57,6 +57,9 @@ enum Command {
     /// Commanded (omnidirectional) walks: learn one from a straight walk.
     #[command(subcommand)]
     Omni(cmd::course::OmniCmd),
+    /// Push recovery: the largest push (N·s) a walk survives in every trial, from the front, the
+    /// back and each side, at the left leg's mid-stance.
+    Push(cmd::push::PushArgs),
     /// Play and measure walks inside the RoboCup 3D league's server (rcssservermj; T1 and K1).
     #[command(subcommand)]
     Rcss(cmd::rcss::RcssCmd),
@@ -104,6 +107,7 @@ fn main() -> ExitCode {
         Command::Bench(a) => cmd::bench::run(a),
         Command::Course(a) => cmd::course::run(a),
         Command::Omni(c) => cmd::course::run_omni(c),
+        Command::Push(a) => cmd::push::run(a),
         Command::Rcss(c) => cmd::rcss::run(c),
         Command::Replay(a) => cmd::replay::run(a),
         Command::Report(a) => cmd::report::run(a),

@@ -1326,3 +1326,35 @@ fn a_kill_9_at_a_random_point_then_resume_is_bit_identical() {
         read_json(&cut.join("best_gait.json"))["parameters"]
     );
 }
+
+#[test]
+fn push_brackets_the_largest_push_survived_from_each_side() {
+    let out = ok(&[
+        "push",
+        "--robot",
+        "robonova",
+        "--gait",
+        "learned:robonova",
+        "--trials",
+        "2",
+        "--steps",
+        "2",
+        "--after",
+        "1.5",
+        "--json",
+    ]);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let r = v["results"].as_array().unwrap();
+    let from: Vec<&str> = r.iter().map(|p| p["from"].as_str().unwrap()).collect();
+    assert_eq!(from, ["front", "back", "left", "right"]);
+    for p in r {
+        let (lo, hi) = (
+            p["impulse"].as_f64().unwrap(),
+            p["failed_at"].as_f64().unwrap(),
+        );
+        assert!(lo > 0.0 && hi > lo && hi <= 2.0 * lo + 1e-9, "{p}");
+    }
+    let e = tfswalk(&["push", "--gait", "learned:robonova", "--duration", "0"]);
+    assert!(!e.status.success());
+    assert!(String::from_utf8_lossy(&e.stderr).contains("--duration 0: must be in (0, 10] s"));
+}

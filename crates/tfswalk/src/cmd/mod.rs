@@ -7,6 +7,7 @@ pub mod gait;
 pub mod optim;
 pub mod optimize;
 pub mod protocol;
+pub mod push;
 pub mod rcss;
 pub mod replay;
 pub mod report;

@@ -265,6 +265,7 @@ impl OptimizeArgs {
                 knee: self.knee,
                 heading_hold: self.heading_gain.map(|gain| gait::HeadingHold { gain }),
                 ramp_steps: self.ramp_steps,
+                balance: None,
             },
             optimizer,
             evals: self.evals,
