@@ -271,6 +271,10 @@ impl OptimizeConfig {
         if w.ramp_steps != gait::PAPER_RAMP_STEPS {
             s += &format!(" --ramp-steps {}", w.ramp_steps);
         }
+        if let Some(b) = &w.balance {
+            let json = serde_json::to_string(b).expect("plain data");
+            s += &format!(" --balance '{json}'");
+        }
         s += &self.protocol.flags();
         if let Some(t) = &self.transfer {
             s += &format!(" --transfer-scale {}", t.scale);

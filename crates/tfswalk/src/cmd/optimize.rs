@@ -21,8 +21,16 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 use study::{OptimizeConfig, Selection, TransferLeg};
 
+/// Parses `--balance JSON` (gains checked).
+fn parse_balance(s: &str) -> Result<gait::Balance, String> {
+    let b: gait::Balance =
+        serde_json::from_str(s).map_err(|e| format!("'{s}': {e} (expected e.g. {{\"ankle_pitch\": [0.2, 0.05]}})"))?;
+    b.check()?;
+    Ok(b)
+}
+
 /// Flags that describe the run and so cannot be combined with `--config FILE`.
-const RUN_FLAGS: [&str; 29] = [
+const RUN_FLAGS: [&str; 30] = [
     "robot",
     "space",
     "model",
@@ -33,6 +41,7 @@ const RUN_FLAGS: [&str; 29] = [
     "init",
     "knee",
     "heading_gain",
+    "balance",
     "ramp_steps",
     "report_trials",
     "sigma0",
@@ -120,6 +129,11 @@ pub struct OptimizeArgs {
     /// as "heading_hold". Unset: open-loop, as the paper.
     #[arg(long, value_name = "GAIN")]
     pub heading_gain: Option<f64>,
+    /// Balance feedback with these gains in every walk evaluated (closed loop, this project's; see
+    /// docs/feedback.md): JSON with any of ankle_pitch, hip_pitch, ankle_roll, hip_roll ([kp, kd]
+    /// each) and limit (rad), e.g. '{"ankle_pitch":[0.2,0.05]}'. The walks written carry it.
+    #[arg(long, value_name = "JSON", value_parser = parse_balance)]
+    pub balance: Option<gait::Balance>,
     /// Start-up ramp of every walk evaluated: the steps (half-periods) over which the amplitudes
     /// rise from 0 after settling. The paper's is 3; a longer one (this project's option) eases a
     /// fast walk's first steps from standing. The walks written carry it as "startup".
@@ -265,7 +279,7 @@ impl OptimizeArgs {
                 knee: self.knee,
                 heading_hold: self.heading_gain.map(|gain| gait::HeadingHold { gain }),
                 ramp_steps: self.ramp_steps,
-                balance: None,
+                balance: self.balance,
             },
             optimizer,
             evals: self.evals,
