@@ -94,6 +94,56 @@ impl Balance {
     }
 }
 
+/// The gains an optimization tunes with the pattern (`tfswalk optimize --tune-balance`), in the
+/// order they follow the model's parameters in the search vector: each joint's kp then kd.
+pub const TUNED: [&str; 8] = [
+    "ankle_pitch.kp",
+    "ankle_pitch.kd",
+    "hip_pitch.kp",
+    "hip_pitch.kd",
+    "ankle_roll.kp",
+    "ankle_roll.kd",
+    "hip_roll.kp",
+    "hip_roll.kd",
+];
+
+/// The search box of each tuned gain: kp in [0, 1] rad per rad, kd in [0, 0.1] rad per rad/s
+/// (the restoring signs only).
+pub const TUNED_BOUNDS: [[f64; 2]; 8] = [
+    [0.0, 1.0],
+    [0.0, 0.1],
+    [0.0, 1.0],
+    [0.0, 0.1],
+    [0.0, 1.0],
+    [0.0, 0.1],
+    [0.0, 1.0],
+    [0.0, 0.1],
+];
+
+impl Balance {
+    /// The tuned gains as a vector in [`TUNED`]'s order.
+    pub fn to_vector(&self) -> [f64; 8] {
+        let [a, h, r, s] = [
+            self.ankle_pitch,
+            self.hip_pitch,
+            self.ankle_roll,
+            self.hip_roll,
+        ];
+        [a[0], a[1], h[0], h[1], r[0], r[1], s[0], s[1]]
+    }
+
+    /// These settings (their limit) with the gains of `v`, in [`TUNED`]'s order.
+    pub fn with_vector(&self, v: &[f64]) -> Balance {
+        Balance {
+            ankle_pitch: [v[0], v[1]],
+            hip_pitch: [v[2], v[3]],
+            ankle_roll: [v[4], v[5]],
+            hip_roll: [v[6], v[7]],
+            limit: self.limit,
+        }
+    }
+}
+
 /// The torso's (roll, pitch), rad, of its orientation quaternion (w, x, y, z), heading removed.
 pub fn tilt([w, x, y, z]: [f64; 4]) -> [f64; 2] {
     // The world's up axis in the torso frame: the third row of the rotation matrix.
@@ -243,6 +293,23 @@ mod tests {
         assert_eq!(s.corrections(lean, [0.0; 3]).ankle_pitch, 0.0);
         let more = rot([0.0, 1.0, 0.0], 0.13);
         assert!((s.corrections(more, [0.0; 3]).ankle_pitch - 0.03).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_tuned_vector_round_trips() {
+        let b = Balance {
+            ankle_pitch: [0.1, 0.01],
+            hip_pitch: [0.2, 0.02],
+            ankle_roll: [0.3, 0.03],
+            hip_roll: [0.4, 0.04],
+            limit: 0.1,
+        };
+        assert_eq!(
+            Balance::default().with_vector(&b.to_vector()),
+            Balance { limit: 0.0, ..b }
+        );
+        assert_eq!(b.with_vector(&b.to_vector()), b);
+        assert_eq!(TUNED.len(), TUNED_BOUNDS.len());
     }
 
     #[test]

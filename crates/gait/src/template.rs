@@ -45,9 +45,14 @@ pub struct WalkTemplate {
     /// Steps (half-periods) of the start-up amplitude ramp (the paper's 3).
     #[serde(default = "paper_ramp", skip_serializing_if = "is_paper_ramp")]
     pub ramp_steps: f64,
-    /// Balance feedback with fixed gains ([`crate::balance`]); `None`: none, the paper's.
+    /// Balance feedback ([`crate::balance`]): fixed gains, or with `tune_balance` the start of the
+    /// gains tuned; `None`: none, the paper's.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub balance: Option<crate::balance::Balance>,
+    /// The optimizer tunes the balance gains with the pattern: the search vector is the model's
+    /// parameters followed by [`crate::balance::TUNED`].
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub tune_balance: bool,
 }
 
 impl WalkTemplate {
@@ -59,6 +64,7 @@ impl WalkTemplate {
             heading_hold: None,
             ramp_steps: PAPER_RAMP_STEPS,
             balance: None,
+            tune_balance: false,
         }
     }
 
@@ -94,6 +100,22 @@ impl WalkTemplate {
         g
     }
 
+    /// The length of the search vector: the model's parameters, then the tuned gains if any.
+    pub fn dim(&self) -> usize {
+        self.model.params().len() + if self.tune_balance { 8 } else { 0 }
+    }
+
+    /// The model's parameters of a search point `x`, and the template with the point's gains when
+    /// it tunes them.
+    pub fn split(&self, x: &[f64]) -> (Params, WalkTemplate) {
+        let n = self.model.params().len();
+        let mut t = *self;
+        if self.tune_balance && x.len() >= n + 8 {
+            t.balance = Some(self.balance.unwrap_or_default().with_vector(&x[n..n + 8]));
+        }
+        (Params::from_vector(self.model, &x[..n.min(x.len())]), t)
+    }
+
     /// A gait file of this walk with parameters `params` (nothing else set).
     pub fn file(&self, params: Params) -> GaitFile {
         let mut g = GaitFile::new(self.model, params);
@@ -112,6 +134,7 @@ impl WalkTemplate {
             heading_hold: file.heading,
             ramp_steps: file.ramp_steps,
             balance: file.balance,
+            tune_balance: false,
         }
     }
 }

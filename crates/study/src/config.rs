@@ -275,6 +275,9 @@ impl OptimizeConfig {
             let json = serde_json::to_string(b).expect("plain data");
             s += &format!(" --balance '{json}'");
         }
+        if w.tune_balance {
+            s += " --tune-balance";
+        }
         s += &self.protocol.flags();
         if let Some(t) = &self.transfer {
             s += &format!(" --transfer-scale {}", t.scale);

@@ -1,7 +1,7 @@
 //! The objective an optimization maximizes: eq. 9 under the run's protocol, optionally averaged
 //! with the walk's transferred form (`tfswalk optimize --transfer-scale`).
 
-use gait::{Params, WalkTemplate};
+use gait::WalkTemplate;
 use sim::{Evaluator, ExperimentConfig, Robot};
 use std::sync::Arc;
 
@@ -53,7 +53,8 @@ impl Objective {
 
     /// The walk `walk` at point `x`, its amplitudes × `scale`.
     fn gait_of(walk: &WalkTemplate, x: &[f64], scale: f64) -> gait::Gait {
-        walk.gait(Params::from_vector(walk.model, x).scale_amplitudes(scale))
+        let (params, walk) = walk.split(x);
+        walk.gait(params.scale_amplitudes(scale))
     }
 
     /// The noise seed of leg `leg`.

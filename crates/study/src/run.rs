@@ -18,7 +18,7 @@ use crate::stats::{param_columns, param_values};
 use crate::walks::{load_gait, load_robot};
 use crate::write_atomic;
 use anyhow::{Context, Result, bail};
-use gait::{GaitFile, Params, SearchSpace, WalkTemplate};
+use gait::{GaitFile, SearchSpace, WalkTemplate};
 use optim::runner::CheckpointObserver;
 use optim::{
     AnyOptimizer, Bounds, Checkpoint, Observer, Optimizer, OptimizerConfig, RunError, RunState,
@@ -136,7 +136,11 @@ impl Study {
 
     /// The search box of the config's model.
     pub fn bounds(&self) -> Result<Bounds> {
-        let (lo, hi) = self.space.limits(self.config.walk.model);
+        let (mut lo, mut hi) = self.space.limits(self.config.walk.model);
+        if self.config.walk.tune_balance {
+            lo.extend(gait::balance::TUNED_BOUNDS.map(|b| b[0]));
+            hi.extend(gait::balance::TUNED_BOUNDS.map(|b| b[1]));
+        }
         Bounds::new(lo, hi).context("search space")
     }
 
@@ -154,10 +158,23 @@ impl Study {
             g.model.name(),
             model.name()
         );
-        let x = g.params.to_vector(model);
+        let mut x = g.params.to_vector(model);
         self.space
             .validate(model, &x)
             .with_context(|| format!("--init {init}: outside the search space"))?;
+        if self.config.walk.tune_balance {
+            // The start walk's gains, else the template's, within their box.
+            let start = g.balance.or(self.config.walk.balance).unwrap_or_default();
+            let v = start.to_vector();
+            for (i, (v, [lo, hi])) in v.iter().zip(gait::balance::TUNED_BOUNDS).enumerate() {
+                anyhow::ensure!(
+                    (lo..=hi).contains(v),
+                    "--init {init}: balance {} = {v} is outside the tuned box [{lo}, {hi}]",
+                    gait::balance::TUNED[i]
+                );
+            }
+            x.extend(v);
+        }
         Ok(Some(x))
     }
 
@@ -188,7 +205,8 @@ struct Outputs {
 
 impl Outputs {
     fn best_gait(&self, best: &[f64]) -> GaitFile {
-        let mut g = self.walk.file(Params::from_vector(self.walk.model, best));
+        let (params, walk) = self.walk.split(best);
+        let mut g = walk.file(params);
         g.space = SearchSpace::named(&self.space).map(|s| s.name);
         g.provenance = Some(self.provenance.clone());
         g
@@ -219,7 +237,7 @@ impl Observer for Outputs {
     ) -> Result<(), RunError> {
         let mut csv =
             String::from("generation,evaluations,best_fitness,generation_best,generation_mean");
-        csv += &param_columns(self.walk.model);
+        csv += &param_columns(&self.walk);
         csv.push('\n');
         for h in &state.history {
             csv += &format!(

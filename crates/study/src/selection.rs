@@ -136,7 +136,7 @@ pub fn select(
     let pick = &candidates[pick];
     let mut csv =
         String::from("candidate,trials,x_mean,x_sd,y_abs_mean,time_mean,falls,fitness_mean");
-    csv += &param_columns(objective.walk.model);
+    csv += &param_columns(&objective.walk);
     csv.push('\n');
     for c in &candidates {
         let s = &c.stats;

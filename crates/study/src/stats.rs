@@ -85,13 +85,18 @@ pub fn draw_columns(ev: &Evaluator, seed: u64, trials: usize) -> Vec<DrawColumns
         .collect()
 }
 
-/// The columns that end a CSV row describing a walk: one per parameter of `model`, named as in
-/// gait files (",Oh,A,…"); history.csv and selection.csv share them.
-pub fn param_columns(model: gait::Model) -> String {
+/// The columns that end a CSV row describing a walk: one per entry of `walk`'s search vector,
+/// named as in gait files (",Oh,A,…", then ",balance.ankle_pitch.kp,…" for tuned gains);
+/// history.csv and selection.csv share them.
+pub fn param_columns(walk: &gait::WalkTemplate) -> String {
+    let tuned = if walk.tune_balance {
+        &gait::balance::TUNED[..]
+    } else {
+        &[]
+    };
+    let model = walk.model.params().iter().map(|p| format!(",{}", p.name()));
     model
-        .params()
-        .iter()
-        .map(|p| format!(",{}", p.name()))
+        .chain(tuned.iter().map(|g| format!(",balance.{g}")))
         .collect()
 }
 

@@ -1358,3 +1358,66 @@ fn push_brackets_the_largest_push_survived_from_each_side() {
     assert!(!e.status.success());
     assert!(String::from_utf8_lossy(&e.stderr).contains("--duration 0: must be in (0, 10] s"));
 }
+
+#[test]
+fn optimize_tunes_balance_gains_with_the_pattern() {
+    let dir = std::env::temp_dir().join(format!("tfswalk-tune-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let d = dir.to_str().unwrap();
+    ok(&[
+        "optimize",
+        "--robot",
+        "robonova",
+        "--model",
+        "am",
+        "--knee",
+        "smooth",
+        "--algo",
+        "cmaes",
+        "--init",
+        "learned:robonova",
+        "--sigma0",
+        "0.05",
+        "--balance",
+        r#"{"ankle_pitch":[0.1,0.02]}"#,
+        "--tune-balance",
+        "--evals",
+        "24",
+        "--runs",
+        "1",
+        "--report-trials",
+        "0",
+        "--threads",
+        "2",
+        "--out",
+        d,
+    ]);
+    let history = std::fs::read_to_string(dir.join("history.csv")).unwrap();
+    let header = history.lines().next().unwrap();
+    assert!(header.ends_with(",Dm,balance.ankle_pitch.kp,balance.ankle_pitch.kd,balance.hip_pitch.kp,balance.hip_pitch.kd,balance.ankle_roll.kp,balance.ankle_roll.kd,balance.hip_roll.kp,balance.hip_roll.kd"), "{header}");
+    let row = history.lines().nth(1).unwrap();
+    assert_eq!(row.split(',').count(), header.split(',').count());
+    let best: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("best_gait.json")).unwrap())
+            .unwrap();
+    let b = &best["balance"];
+    for (joint, hi) in [("ankle_pitch", [1.0, 0.1]), ("hip_roll", [1.0, 0.1])] {
+        for i in 0..2 {
+            let g = b[joint][i].as_f64().unwrap();
+            assert!((0.0..=hi[i]).contains(&g), "{joint}[{i}] = {g}");
+        }
+    }
+    let cmd = best["provenance"]["command"].as_str().unwrap();
+    assert!(cmd.contains(" --tune-balance"), "{cmd}");
+    // The walk it wrote plays (its gains) and evaluates like any gait file.
+    ok(&[
+        "evaluate",
+        "--robot",
+        "robonova",
+        "--gait",
+        &format!("{d}/best_gait.json"),
+        "--trials",
+        "2",
+    ]);
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -23,14 +23,14 @@ use study::{OptimizeConfig, Selection, TransferLeg};
 
 /// Parses `--balance JSON` (gains checked).
 fn parse_balance(s: &str) -> Result<gait::Balance, String> {
-    let b: gait::Balance =
-        serde_json::from_str(s).map_err(|e| format!("'{s}': {e} (expected e.g. {{\"ankle_pitch\": [0.2, 0.05]}})"))?;
+    let b: gait::Balance = serde_json::from_str(s)
+        .map_err(|e| format!("'{s}': {e} (expected e.g. {{\"ankle_pitch\": [0.2, 0.05]}})"))?;
     b.check()?;
     Ok(b)
 }
 
 /// Flags that describe the run and so cannot be combined with `--config FILE`.
-const RUN_FLAGS: [&str; 30] = [
+const RUN_FLAGS: [&str; 31] = [
     "robot",
     "space",
     "model",
@@ -42,6 +42,7 @@ const RUN_FLAGS: [&str; 30] = [
     "knee",
     "heading_gain",
     "balance",
+    "tune_balance",
     "ramp_steps",
     "report_trials",
     "sigma0",
@@ -134,6 +135,11 @@ pub struct OptimizeArgs {
     /// each) and limit (rad), e.g. '{"ankle_pitch":[0.2,0.05]}'. The walks written carry it.
     #[arg(long, value_name = "JSON", value_parser = parse_balance)]
     pub balance: Option<gait::Balance>,
+    /// Tune the balance gains (kp and kd of the ankle and hip pitch and roll; kp in [0, 1], kd in
+    /// [0, 0.1]) together with the pattern: they follow the model's parameters in the search
+    /// vector, starting from --init's walk's gains or --balance's (its limit kept).
+    #[arg(long)]
+    pub tune_balance: bool,
     /// Start-up ramp of every walk evaluated: the steps (half-periods) over which the amplitudes
     /// rise from 0 after settling. The paper's is 3; a longer one (this project's option) eases a
     /// fast walk's first steps from standing. The walks written carry it as "startup".
@@ -280,6 +286,7 @@ impl OptimizeArgs {
                 heading_hold: self.heading_gain.map(|gain| gait::HeadingHold { gain }),
                 ramp_steps: self.ramp_steps,
                 balance: self.balance,
+                tune_balance: self.tune_balance,
             },
             optimizer,
             evals: self.evals,
