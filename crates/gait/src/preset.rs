@@ -86,7 +86,8 @@ pub const PRESETS: &[Preset] = &[
 
 /// The best walk this project found for each robot, shipped as `learned:<robot>` presets: gait
 /// files (with the command, seed and commit that produced them in `provenance`) kept next to the
-/// robot under `robots/<robot>/learned.json`.
+/// robot under `robots/<robot>/learned.json`; a walk they replaced keeps a name of its own
+/// (`learned:t1-open`, the open-loop T1 walk before the closed-loop one).
 pub const LEARNED: &[(&str, &str)] = &[
     (
         "learned:robonova",
@@ -99,6 +100,10 @@ pub const LEARNED: &[(&str, &str)] = &[
     (
         "learned:t1",
         include_str!("../../../robots/t1/learned.json"),
+    ),
+    (
+        "learned:t1-open",
+        include_str!("../../../robots/t1/learned-open.json"),
     ),
     (
         "learned:k1",

@@ -20,9 +20,10 @@ fn read(p: &Path) -> String {
 }
 
 /// `tfswalk evaluate --robot R --gait learned:R --trials 4 --seed 1 --json` before the move (the
-/// Nao's since its SimSpark calibration of 2026-12-16), and
+/// Nao's since its SimSpark calibration of 2026-12-16; the T1's since its closed-loop walk of
+/// 2026-12-17, the open-loop one it replaced as `learned:t1-open`), and
 /// the Robonova-I's walk at 60 % under randomization (`--seed 2 --scale 0.6 --randomize`).
-const PINNED: [(&str, &str); 5] = [
+const PINNED: [(&str, &str); 6] = [
     (
         "robonova",
         r#"{"trials":4,"x_mean":8.099986173379072,"x_sd":0.02921869666016914,"y_abs_mean":0.4412337839726102,"y_abs_sd":0.29699857079410796,"time_mean":20.0,"time_sd":0.0,"falls":0,"fitness_mean":9.65875238940646}"#,
@@ -33,6 +34,10 @@ const PINNED: [(&str, &str); 5] = [
     ),
     (
         "t1",
+        r#"{"trials":4,"x_mean":18.399742711146672,"x_sd":0.12375445855181127,"y_abs_mean":0.583880326552404,"y_abs_sd":0.4997542638005748,"time_mean":20.0,"time_sd":0.0,"falls":0,"fitness_mean":19.81586238459427}"#,
+    ),
+    (
+        "t1-open",
         r#"{"trials":4,"x_mean":9.290493090432994,"x_sd":3.1801587334580055,"y_abs_mean":1.0424507652703687,"y_abs_sd":0.8550379723625071,"time_mean":17.025,"time_sd":5.95,"falls":1,"fitness_mean":-2.5494576748373747}"#,
     ),
     (
@@ -53,9 +58,14 @@ fn the_learned_walks_evaluate_to_the_pinned_digits() {
                 "robonova",
                 &["--seed", "2", "--scale", "0.6", "--randomize"],
             ),
+            "t1-open" => ("t1", &["--seed", "1"]),
             r => (r, &["--seed", "1"]),
         };
-        let gait = format!("learned:{robot}");
+        let gait = if name == "robonova-60" {
+            "learned:robonova".to_string()
+        } else {
+            format!("learned:{name}")
+        };
         let mut args = vec![
             "evaluate", "--robot", robot, "--gait", &gait, "--trials", "4", "--json",
         ];

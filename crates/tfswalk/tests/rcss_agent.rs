@@ -78,7 +78,7 @@ fn two_agents_turn_when_told_stop_when_told_and_leave_at_the_end_of_input() {
             (10.0, None),
         ]
     };
-    // learned:t1 drifts left by about 0.03 rad/s walking straight (omni learn's forward
+    // learned:t1-open drifts left by about 0.03 rad/s walking straight (omni learn's forward
     // measurement), so the right turn is asked a little harder than the left.
     let (a, b) = std::thread::scope(|s| {
         let a = s.spawn(|| drive(&server, 2, script(0.05)));
