@@ -46,6 +46,7 @@ pub fn league_trials(
     at: &ServerAt,
     timeout: Duration,
 ) -> Result<Vec<(RunResult, Trajectory)>, RcssError> {
+    check_protocol(cfg)?;
     in_session(robot, at, TrialSetup::default(), timeout, |session| {
         let mut results = Vec::with_capacity(n);
         for i in 0..n {
@@ -74,6 +75,7 @@ pub fn league_film(
     timeout: Duration,
     (scene, every): (&Scene, usize),
 ) -> Result<(RunResult, Trajectory, Film), RcssError> {
+    check_protocol(cfg)?;
     in_session(robot, at, TrialSetup::default(), timeout, |session| {
         let mut rng = stream(seed, 0, trial);
         let mut log = Trajectory::default();
@@ -102,6 +104,7 @@ pub fn league_course(
     at: &ServerAt,
     timeout: Duration,
 ) -> Result<Vec<(CourseResult, Trajectory)>, RcssError> {
+    check_protocol(cfg)?;
     let setup = TrialSetup {
         start: COURSE_START,
         ..TrialSetup::default()
@@ -127,6 +130,19 @@ pub fn league_course(
             })
             .collect()
     })
+}
+
+/// Refuses what the server cannot play: a scheduled push (the server cannot push a robot, and a
+/// trial that ignored it would report an unpushed walk as pushed).
+fn check_protocol(cfg: &ExperimentConfig) -> Result<(), RcssError> {
+    if cfg.push.is_some() {
+        return Err(RcssError::Server(
+            "a protocol with a scheduled push: the league server cannot push a robot (measure \
+             pushes in process, `tfswalk push`)"
+                .into(),
+        ));
+    }
+    Ok(())
 }
 
 /// Opens a session in the server `at` names (or one of our own, stopped after) set up as `setup`

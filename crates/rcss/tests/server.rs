@@ -314,3 +314,26 @@ fn the_parallel_loop_adds_exactly_one_cycle_of_latency() {
         "cycles until the joint moved: sequential, parallel"
     );
 }
+
+#[test]
+fn a_scheduled_push_is_refused_before_connecting() {
+    let robot = t1();
+    let cfg = ExperimentConfig {
+        push: Some(sim::experiment::ScheduledPush {
+            at: 1.0,
+            impulse: 5.0,
+            direction_deg: 0.0,
+            duration: 0.1,
+        }),
+        ..rcss::evaluate::league_protocol()
+    };
+    let walk = gait::preset("learned:t1").unwrap().gait();
+    // Nothing listens there: the refusal comes first.
+    let at = rcss::evaluate::ServerAt::Addresses {
+        agent: "127.0.0.1:9".into(),
+        monitor: "127.0.0.1:10".into(),
+    };
+    let e = rcss::evaluate::league_trials(&robot, &walk, 1, 1, &cfg, &at, Duration::from_secs(1))
+        .expect_err("refused");
+    assert!(e.to_string().contains("cannot push a robot"), "{e}");
+}
