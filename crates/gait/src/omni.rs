@@ -276,6 +276,11 @@ impl Player {
         self.active
     }
 
+    /// The walk it plays.
+    pub fn walk(&self) -> &OmniWalk {
+        &self.walk
+    }
+
     /// The command asked for.
     pub fn target(&self) -> Command {
         self.target

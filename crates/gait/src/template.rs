@@ -100,11 +100,6 @@ impl WalkTemplate {
         g
     }
 
-    /// The length of the search vector: the model's parameters, then the tuned gains if any.
-    pub fn dim(&self) -> usize {
-        self.model.params().len() + if self.tune_balance { 8 } else { 0 }
-    }
-
     /// The model's parameters of a search point `x`, and the template with the point's gains when
     /// it tunes them.
     pub fn split(&self, x: &[f64]) -> (Params, WalkTemplate) {

@@ -25,13 +25,12 @@
 
 use crate::RcssError;
 use crate::trial::{CYCLE, Session, TrialSetup, up_z};
-use gait::Gait;
-use gait::omni::{Command, OmniSettings, OmniWalk, Player};
+use gait::omni::{Command, OmniWalk, Player};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 use sim::course::GoTo;
-use sim::episode::{act, ticks};
+use sim::episode::{Feedback, act, ticks};
 use sim::robot::Robot;
 
 /// What the player is told to do.
@@ -115,10 +114,8 @@ impl State {
 /// A robot in a running server, walking a commanded walk under orders.
 pub struct Agent<'r> {
     session: Session<'r>,
+    /// Plays the walk (with the league protocol's settling).
     player: Player,
-    settings: OmniSettings,
-    /// The walk with the league protocol's settling.
-    gait: Gait,
     rest: gait::JointTargets,
     goto: GoTo,
     goal: Option<[f64; 3]>,
@@ -127,8 +124,7 @@ pub struct Agent<'r> {
     rng: ChaCha8Rng,
     ticks: usize,
     settle_ticks: usize,
-    balance: Option<gait::BalanceState>,
-    last: Option<sim::episode::Sensed>,
+    feedback: Feedback,
 }
 
 /// Seconds the player takes to move from its rest pose into the walk's initial posture after it
@@ -160,8 +156,6 @@ impl<'r> Agent<'r> {
                 gait,
                 settings: walk.settings,
             }),
-            settings: walk.settings,
-            gait,
             rest: robot.rest_gait(),
             goto: GoTo::default(),
             goal: None,
@@ -170,8 +164,7 @@ impl<'r> Agent<'r> {
             rng: ChaCha8Rng::seed_from_u64(0),
             ticks: 0,
             settle_ticks: ticks(SETTLE_S, CYCLE),
-            balance: gait::BalanceState::of(&gait),
-            last: None,
+            feedback: Feedback::of(&gait),
         })
     }
 
@@ -209,16 +202,16 @@ impl<'r> Agent<'r> {
     pub fn cycle(&mut self) -> Result<State, RcssError> {
         let robot = self.session.robot();
         let settling = self.ticks < self.settle_ticks;
-        let (p, q) = self.session.torso()?;
-        let heading = gait::steer::yaw_of(q);
         let cmd = if settling {
-            self.gait
+            self.player
+                .walk()
+                .gait
                 .settling_targets(&self.rest, self.ticks as f64 * CYCLE)
         } else {
             if let Some(goal) = self.goal {
-                let (c, done) = self
-                    .goto
-                    .command(&self.settings, [p[0], p[1], heading], goal);
+                let (p, q) = self.session.torso()?;
+                let pose = [p[0], p[1], gait::steer::yaw_of(q)];
+                let (c, done) = self.goto.command(&self.player.walk().settings, pose, goal);
                 let c = if done { Command::STOP } else { c };
                 // The controller's command is within range by construction.
                 let _ = self.player.command(c);
@@ -229,10 +222,7 @@ impl<'r> Agent<'r> {
             }
             let t = (self.ticks - self.settle_ticks) as f64 * CYCLE;
             let mut cmd = self.player.targets(t);
-            // Balance feedback from the last perception, as in the walk task.
-            if let (Some(b), Some(s)) = (self.balance.as_mut(), self.last) {
-                b.apply(s.quat, s.gyro, &mut cmd);
-            }
+            self.feedback.correct(&mut cmd);
             cmd
         };
         let sensed = act(
@@ -247,7 +237,7 @@ impl<'r> Agent<'r> {
         )?;
         self.ticks += 1;
         if !settling {
-            self.last = Some(sensed);
+            self.feedback.perceived(sensed);
         }
         let (p, q) = (sensed.pos, sensed.quat);
         Ok(State {

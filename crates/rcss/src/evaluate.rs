@@ -27,6 +27,20 @@ pub enum ServerAt {
     },
 }
 
+impl ServerAt {
+    /// The agent and monitor addresses, and for [`ServerAt::Own`] the server started for them on
+    /// loopback (the caller stops it).
+    pub fn open(&self) -> Result<(String, String, Option<Server>), RcssError> {
+        match self {
+            ServerAt::Addresses { agent, monitor } => Ok((agent.clone(), monitor.clone(), None)),
+            ServerAt::Own(mode) => {
+                let s = Server::start_in(*mode, Duration::from_secs(60))?;
+                Ok((s.agent_addr(), s.monitor_addr(), Some(s)))
+            }
+        }
+    }
+}
+
 /// The evaluation protocol inside the server: the paper's, without pushes (the server cannot push
 /// a robot).
 pub fn league_protocol() -> ExperimentConfig {
@@ -156,16 +170,7 @@ fn in_session<T>(
     f: impl FnOnce(&mut Session) -> Result<T, (usize, RcssError)>,
 ) -> Result<T, RcssError> {
     crate::trial::league_model(robot)?;
-    let mut own = None;
-    let (agent, monitor) = match at {
-        ServerAt::Addresses { agent, monitor } => (agent.clone(), monitor.clone()),
-        ServerAt::Own(mode) => {
-            let s = Server::start_in(*mode, Duration::from_secs(60))?;
-            let addrs = (s.agent_addr(), s.monitor_addr());
-            own = Some(s);
-            addrs
-        }
-    };
+    let (agent, monitor, mut own) = at.open()?;
     let setup = TrialSetup { timeout, ..setup };
     let mut session = Session::open(robot, &agent, &monitor, setup)?;
     let out = match f(&mut session) {

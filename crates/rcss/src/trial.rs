@@ -230,11 +230,6 @@ impl<'r> Session<'r> {
         self.robot
     }
 
-    /// Where and as whom the session plays.
-    pub fn setup(&self) -> &TrialSetup {
-        &self.setup
-    }
-
     /// Disconnects without crashing the server (right after a perception, unanswered).
     pub fn close(self) {
         self.agent.close();

@@ -22,7 +22,7 @@
 //! share of the walk's range drawn from, default 1): a new uniformly drawn command every `every`
 //! seconds.
 
-use crate::episode::{Plant, Start, act, ticks};
+use crate::episode::{Feedback, Plant, Start, act, ticks};
 use crate::experiment::{ExperimentConfig, Trajectory};
 use crate::noise::uniform;
 use crate::robot::Robot;
@@ -515,8 +515,7 @@ pub fn run_course<P: Plant>(
         gait,
         settings: walk.settings,
     });
-    let mut balance = gait::BalanceState::of(&gait);
-    let mut last: Option<crate::episode::Sensed> = None;
+    let mut feedback = Feedback::of(&gait);
     let mut t = 0.0;
     // The planned pose (commands integrated), and the squared errors.
     let mut plan = [0.0f64; 3];
@@ -545,10 +544,7 @@ pub fn run_course<P: Plant>(
             // The controller's command is within range by construction; a script's was checked.
             let _ = player.command(command);
             let mut cmd = player.targets(t);
-            // Balance feedback from the last period's perception, as in the walk task.
-            if let (Some(b), Some(s)) = (balance.as_mut(), last) {
-                b.apply(s.quat, s.gyro, &mut cmd);
-            }
+            feedback.correct(&mut cmd);
             let sensed = act(
                 plant,
                 robot,
@@ -560,7 +556,7 @@ pub fn run_course<P: Plant>(
                 log.as_deref_mut().map(|l| &mut l.ctrl),
             )?;
             t += period;
-            last = Some(sensed);
+            feedback.perceived(sensed);
             let (p, q) = (sensed.pos, sensed.quat);
             if let Some(log) = log.as_deref_mut() {
                 log.t.push(cfg.settle_s + t);

@@ -176,6 +176,36 @@ impl Start {
     }
 }
 
+/// Balance feedback during one walk ([`gait::balance`]), fed the plant's perceptions: the walk
+/// task, the course runner and the league agent correct their targets here.
+pub struct Feedback {
+    balance: Option<gait::BalanceState>,
+    last: Option<Sensed>,
+}
+
+impl Feedback {
+    /// Feedback for `gait`'s balance option (none: corrections are no-ops).
+    pub fn of(gait: &Gait) -> Feedback {
+        Feedback {
+            balance: gait::BalanceState::of(gait),
+            last: None,
+        }
+    }
+
+    /// Hears what the plant sensed after a period.
+    pub fn perceived(&mut self, sensed: Sensed) {
+        self.last = Some(sensed);
+    }
+
+    /// Adds the corrections for the last perception (the torso's tilt and gyro) to `cmd`;
+    /// nothing before the first perception or without the option.
+    pub fn correct(&mut self, cmd: &mut JointTargets) {
+        if let (Some(b), Some(s)) = (self.balance.as_mut(), self.last) {
+            b.apply(s.quat, s.gyro, cmd);
+        }
+    }
+}
+
 /// Whole control periods of `period` in `s` seconds, never more than declared (a duration that
 /// is a whole number of periods, as every shipped protocol's, counts exactly).
 pub fn ticks(s: f64, period: f64) -> usize {
@@ -220,8 +250,7 @@ pub fn run_episode<P: Plant>(
     let (mut x0, mut y0) = (start.at[0], start.at[1]);
     let mut result = RunResult::empty();
     let mut heading = gait::HeadingFilter::of(&gait);
-    let mut balance = gait::BalanceState::of(&gait);
-    let mut last: Option<Sensed> = None;
+    let mut feedback = Feedback::of(&gait);
     // The tracking fitness's heading: at the start of walking, the last one, the turn so far.
     let mut yaw = [0.0f64; 3];
     for tick in 0..settle_ticks + walk_ticks {
@@ -242,9 +271,8 @@ pub fn run_episode<P: Plant>(
             let (_, q) = plant.torso()?;
             h.apply(&gait, gait::steer::yaw_of(q), period, &mut cmd);
         }
-        // Balance feedback from the last period's perception (the torso's tilt and gyro).
-        if walking && let (Some(b), Some(s)) = (balance.as_mut(), last) {
-            b.apply(s.quat, s.gyro, &mut cmd);
+        if walking {
+            feedback.correct(&mut cmd);
         }
         let sensed = act(
             plant,
@@ -256,7 +284,7 @@ pub fn run_episode<P: Plant>(
             &mut targets,
             log.as_deref_mut().map(|l| &mut l.ctrl),
         )?;
-        last = Some(sensed);
+        feedback.perceived(sensed);
         let p = sensed.pos;
         if let Some(log) = log.as_deref_mut() {
             let q = sensed.quat;

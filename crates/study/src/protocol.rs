@@ -28,17 +28,20 @@ pub struct ProtocolSpec {
     pub command: Option<[f64; 3]>,
 }
 
+/// Three comma-separated numbers as typed after a flag (`0.3, 0,1`), if that is what `s` is.
+pub fn parse_triple(s: &str) -> Option<[f64; 3]> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|p| p.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .ok()?;
+    v.try_into().ok()
+}
+
 /// Parses a command `vx,vy,wz` (m/s, m/s, rad/s) as typed after `--command`.
 pub fn parse_command(s: &str) -> Result<[f64; 3], String> {
-    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
-    let bad = || format!("'{s}': expected vx,vy,wz (m/s, m/s, rad/s), e.g. 0.3,0,0.5");
-    if parts.len() != 3 {
-        return Err(bad());
-    }
-    let mut c = [0.0; 3];
-    for (v, p) in c.iter_mut().zip(&parts) {
-        *v = p.parse::<f64>().map_err(|_| bad())?;
-    }
+    let c = parse_triple(s)
+        .ok_or_else(|| format!("'{s}': expected vx,vy,wz (m/s, m/s, rad/s), e.g. 0.3,0,0.5"))?;
     sim::tracking::Tracking::new(c)
         .check()
         .map_err(|e| format!("'{s}': {}", e.trim_start_matches("tracking.command ")))?;

@@ -6,8 +6,8 @@
 //! them on) and gets one push ([`sim::experiment::ScheduledPush`]): a constant horizontal force on
 //! the torso for `duration` s, at the first mid-stance of the left leg (τ·T + 3T/4 into a period)
 //! after the start-up ramp and two more periods, and walks on for `after` s. The largest impulse
-//! survived by all trials is found by doubling from `start` until a trial falls, then bisecting
-//! `steps` times.
+//! survived by all trials is found by doubling from 5 % of the robot's mass (in N·s) until a trial
+//! falls, then bisecting `steps` times.
 
 use crate::protocol::ProtocolSpec;
 use crate::walks::{load_gait, load_robot};

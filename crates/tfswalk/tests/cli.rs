@@ -1361,8 +1361,7 @@ fn push_brackets_the_largest_push_survived_from_each_side() {
 
 #[test]
 fn optimize_tunes_balance_gains_with_the_pattern() {
-    let dir = std::env::temp_dir().join(format!("tfswalk-tune-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir = tmp("tune");
     let d = dir.to_str().unwrap();
     ok(&[
         "optimize",

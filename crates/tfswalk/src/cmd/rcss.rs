@@ -270,14 +270,9 @@ fn course(a: RcssCourseArgs) -> Result<()> {
 
 /// Parses `x,y,heading` (m, m, rad) after `--start`.
 fn parse_start(s: &str) -> Result<[f64; 3]> {
-    let v: Vec<f64> = s
-        .split(',')
-        .map(|p| p.trim().parse::<f64>())
-        .collect::<Result<_, _>>()
-        .ok()
-        .filter(|v: &Vec<f64>| v.len() == 3 && v.iter().all(|x| x.is_finite()))
-        .with_context(|| format!("--start {s}: expected x,y,heading (m, m, rad), e.g. -5,0,0"))?;
-    Ok([v[0], v[1], v[2]])
+    study::protocol::parse_triple(s)
+        .filter(|v| v.iter().all(|x| x.is_finite()))
+        .with_context(|| format!("--start {s}: expected x,y,heading (m, m, rad), e.g. -5,0,0"))
 }
 
 /// `tfswalk rcss agent`: a player walking as standard input tells it.
@@ -296,21 +291,10 @@ fn agent(a: AgentArgs) -> Result<()> {
     let robot = load_robot(&a.robot)?;
     let omni = study::course::load_omni(&a.walk)?;
     let (at, timeout) = server_at(&a.server)?;
-    let mut own = None;
-    let (agent_addr, monitor_addr) = match at {
-        ServerAt::Addresses { agent, monitor } => (agent, monitor),
-        ServerAt::Own(mode) => {
-            let s = Server::start_in(mode, Duration::from_secs(60))?;
-            eprintln!(
-                "started rcssservermj: agent {} monitor {}",
-                s.agent_addr(),
-                s.monitor_addr()
-            );
-            let addrs = (s.agent_addr(), s.monitor_addr());
-            own = Some(s);
-            addrs
-        }
-    };
+    let (agent_addr, monitor_addr, own) = at.open()?;
+    if own.is_some() {
+        eprintln!("started rcssservermj: agent {agent_addr} monitor {monitor_addr}");
+    }
     let setup = rcss::TrialSetup {
         team: a.team.clone(),
         unum: a.unum,
@@ -337,6 +321,15 @@ fn agent(a: AgentArgs) -> Result<()> {
     });
     let mut out = std::io::stdout().lock();
     let mut ended = false;
+    // The end of input (or of the reader of our output): stop, stand, then leave.
+    let end = |player: &mut Agent, ended: &mut bool| {
+        if !*ended {
+            *ended = true;
+            player
+                .order(Order::Command(gait::omni::Command::STOP))
+                .expect("the zero command is in every range");
+        }
+    };
     loop {
         loop {
             match rx.try_recv() {
@@ -348,12 +341,7 @@ fn agent(a: AgentArgs) -> Result<()> {
                 }
                 Err(std::sync::mpsc::TryRecvError::Empty) => break,
                 Err(std::sync::mpsc::TryRecvError::Disconnected) => {
-                    if !ended {
-                        ended = true;
-                        player
-                            .order(Order::Command(gait::omni::Command::STOP))
-                            .expect("the zero command is in every range");
-                    }
+                    end(&mut player, &mut ended);
                     break;
                 }
             }
@@ -363,12 +351,8 @@ fn agent(a: AgentArgs) -> Result<()> {
         if writeln!(out, "{}", state.to_json())
             .and_then(|()| out.flush())
             .is_err()
-            && !ended
         {
-            ended = true;
-            player
-                .order(Order::Command(gait::omni::Command::STOP))
-                .expect("the zero command is in every range");
+            end(&mut player, &mut ended);
         }
         if ended && (player.standing() || state.fallen) {
             break;
