@@ -192,6 +192,79 @@ fn init_finds_renamed_flipped_and_mirrored_joints_by_the_kinematic_tree() {
 }
 
 #[test]
+fn init_handles_tilted_axes_roll_before_pitch_soft_servos_and_contactless_models() {
+    let dir = tmp("designs");
+    // Hip roll axes tilted 30° (as Apptronik's Apollo has them): still the hip rolls, each line
+    // saying by how much to check; the checks pass.
+    let tilted = robonova_variant(&dir, "tilted", |x| {
+        x.replace(
+            r#"<joint name="l_hip_roll" axis="1 0 0""#,
+            r#"<joint name="l_hip_roll" axis="0.866 0 0.5""#,
+        )
+        .replace(
+            r#"<joint name="r_hip_roll" axis="1 0 0""#,
+            r#"<joint name="r_hip_roll" axis="0.866 0 -0.5""#,
+        )
+    });
+    let out = dir.join("tilted.toml");
+    let (ok, text, map) = init(&tilted, &out);
+    assert!(ok && !text.contains("FAIL"), "{text}");
+    assert_eq!(map, shipped("robonova"));
+    let written = std::fs::read_to_string(&out).unwrap();
+    assert!(
+        written.contains(
+            "# CHECK: left_hip_roll: its axis (0.87, 0.00, 0.50 in the torso frame) is 30° off"
+        ),
+        "{written}"
+    );
+    assert!(!written.contains("left_knee: its axis"), "{written}");
+    // The ankle roll above the ankle pitch (the sole turns with the pitch joint's body): the
+    // checks measure the sole on the last ankle joint's body.
+    let swapped = robonova_variant(&dir, "swapped", |x| {
+        let (pitch, roll) = (
+            r#"<joint name="l_ankle_pitch" axis="0 1 0" range="-1.5708 1.5708"/>"#,
+            r#"<joint name="l_ankle_roll" axis="1 0 0" range="-0.8 0.8"/>"#,
+        );
+        x.replace(pitch, "SWAP")
+            .replace(roll, pitch)
+            .replace("SWAP", roll)
+    });
+    let (ok, text, map) = init(&swapped, &dir.join("swapped.toml"));
+    assert!(ok && !text.contains("FAIL"), "{text}");
+    assert!(text.contains("ok   sign left_ankle_pitch"), "{text}");
+    assert_eq!(map, shipped("robonova"));
+    // Servos too soft to hold the robot up open loop (gains tuned for a balancing policy): the
+    // file says so; the Robonova-I's own (kp 8 on each ankle) are not.
+    let soft = robonova_variant(&dir, "soft", |x| {
+        x.replace(r#"<position kp="8""#, r#"<position kp="0.5""#)
+    });
+    let out = dir.join("soft.toml");
+    init(&soft, &out);
+    let written = std::fs::read_to_string(&out).unwrap();
+    assert!(
+        written.contains(
+            "# CHECK: the ankle pitch actuators' stiffness (1 N·m/rad, both ankles) is below m·g·h"
+        ),
+        "{written}"
+    );
+    let out = dir.join("stiff.toml");
+    init(&repo("robots/robonova/robonova.xml"), &out);
+    assert!(!std::fs::read_to_string(&out).unwrap().contains("stiffness"));
+    // No geom that collides (contacts left to a scene file): refused with the reason.
+    let contactless = robonova_variant(&dir, "contactless", |x| {
+        x.replace(
+            r#"contype="1" conaffinity="0" rgba="0.25"#,
+            r#"contype="0" conaffinity="0" rgba="0.25"#,
+        )
+    });
+    let (ok, text, _) = init(&contactless, &dir.join("contactless.toml"));
+    assert!(
+        !ok && text.contains("no geom of the robot collides with anything"),
+        "{text}"
+    );
+}
+
+#[test]
 fn init_takes_a_urdf_and_the_loader_completes_it() {
     let dir = tmp("urdf");
     let urdf = repo("crates/sim/tests/models/testbiped.urdf");

@@ -337,12 +337,30 @@ impl Robot {
                 joint_sensors.insert(jname.to_string(), sname.to_string());
             }
         }
-        let feet = [GaitJoint::LeftAnkleRoll, GaitJoint::RightAnkleRoll].map(|j| {
+        // The sole: the body of whichever ankle joint comes last down the leg (the roll on
+        // most robots; the pitch where it follows the roll, as on Apptronik's Apollo).
+        let body_of = |j: GaitJoint| {
             let joint = &actuated[gait_map[j.index()].index].joint;
             let id = model
                 .name_to_id(MjtObjBase::mjOBJ_JOINT, joint)
                 .expect("an actuated joint of the model");
             model.jnt_bodyid()[id] as usize
+        };
+        let depth = |mut b: usize| {
+            let mut n = 0;
+            while b != 0 {
+                b = model.body_parentid()[b] as usize;
+                n += 1;
+            }
+            n
+        };
+        let feet = [
+            (GaitJoint::LeftAnkleRoll, GaitJoint::LeftAnklePitch),
+            (GaitJoint::RightAnkleRoll, GaitJoint::RightAnklePitch),
+        ]
+        .map(|(roll, pitch)| {
+            let (r, p) = (body_of(roll), body_of(pitch));
+            if depth(p) > depth(r) { p } else { r }
         });
         Ok(Robot {
             feet,

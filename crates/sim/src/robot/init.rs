@@ -90,14 +90,38 @@ enum Kind {
     Other,
 }
 
+/// The smallest component along the torso's Y (X) that makes a joint a pitch (roll): axes up to
+/// 37° off, as some robots have hip roll joints tilted 30° (Apptronik's Apollo).
+const KIND_MIN: f64 = 0.8;
+
+/// Axes closer than this (14°) to the torso's axis are taken as they are; tilted further, the
+/// joint's line in the file says by how much, to check.
+const ALIGNED: f64 = 0.97;
+
 fn kind(j: &Joint) -> Kind {
-    if j.axis[1].abs() > 0.9 {
+    if j.axis[1].abs() > KIND_MIN {
         Kind::Pitch
-    } else if j.axis[0].abs() > 0.9 {
+    } else if j.axis[0].abs() > KIND_MIN {
         Kind::Roll
     } else {
         Kind::Other
     }
+}
+
+/// A note when a pitch or roll joint's axis is tilted more than [`ALIGNED`] allows: the gait's
+/// angle then also turns the limb about another axis.
+fn tilted(j: &Joint) -> Option<String> {
+    let along = j.axis[0].abs().max(j.axis[1].abs());
+    (along < ALIGNED).then(|| {
+        format!(
+            "its axis ({:.2}, {:.2}, {:.2} in the torso frame) is {:.0}° off the gait's; check \
+             that the limb moves as the gait means",
+            j.axis[0],
+            j.axis[1],
+            j.axis[2],
+            along.clamp(-1.0, 1.0).acos().to_degrees()
+        )
+    })
 }
 
 /// Analyses the model at `model_path` (MJCF or URDF); `relative` is how the description will name
@@ -137,6 +161,18 @@ pub fn propose(model_path: &Path, relative: &str) -> Result<Proposal, RobotError
             anchor: data.xanchor()[j],
         })
         .collect();
+    // A robot none of whose geoms collide cannot stand: its contacts are elsewhere.
+    let (contype, conaff, gbody) = (m.geom_contype(), m.geom_conaffinity(), m.geom_bodyid());
+    let collides =
+        (0..m.ffi().ngeom as usize).any(|g| gbody[g] != 0 && (contype[g] != 0 || conaff[g] != 0));
+    if !collides && m.ffi().npair == 0 {
+        return Err(bad(
+            "no geom of the robot collides with anything (contype and conaffinity 0 on every \
+             geom, no <contact><pair>): its contacts are probably given by a scene file that \
+             includes this model (Menagerie's scene.xml): run robot init on that"
+                .into(),
+        ));
+    }
     // Geom extents (world z); the feet are found among the colliding ones.
     let geoms = super::geom_spans(m, &data, false);
     let pool = &super::geom_spans(m, &data, true);
@@ -200,11 +236,23 @@ pub fn propose(model_path: &Path, relative: &str) -> Result<Proposal, RobotError
             .collect();
         let rolls: Vec<&&Joint> = leg.iter().filter(|j| kind(j) == Kind::Roll).collect();
         if pitches.len() < 3 || rolls.len() < 2 {
+            let axes: Vec<String> = leg
+                .iter()
+                .map(|j| {
+                    format!(
+                        "{} ({:.2}, {:.2}, {:.2})",
+                        j.name, j.axis[0], j.axis[1], j.axis[2]
+                    )
+                })
+                .collect();
             return Err(bad(format!(
-                "the {side} leg ({} joints from the root to body '{}') has {} pitch and {} roll \
-                 joints: a walk needs hip, knee and ankle pitch and hip and ankle roll",
+                "the {side} leg ({} joints from the root to body '{}': {}, axes in the torso \
+                 frame) has {} pitch and {} roll joints (a pitch turns about the torso's Y, a \
+                 roll about its X, each within 37°): a walk needs hip, knee and ankle pitch and \
+                 hip and ankle roll",
                 leg.len(),
                 name_of(MjtObjBase::mjOBJ_BODY, body),
+                axes.join(", "),
                 pitches.len(),
                 rolls.len()
             )));
@@ -241,7 +289,9 @@ pub fn propose(model_path: &Path, relative: &str) -> Result<Proposal, RobotError
                 joint: j.name.clone(),
                 sign: sign(axis),
                 offset: 0.0,
-                check: note.or_else(|| name_disagrees(&j.name, gait, side)),
+                check: note
+                    .or_else(|| name_disagrees(&j.name, gait, side))
+                    .or_else(|| tilted(j)),
             });
         }
         leg_length = leg_length.max(hip.anchor[2] - lowest);
@@ -264,10 +314,20 @@ pub fn propose(model_path: &Path, relative: &str) -> Result<Proposal, RobotError
             ));
             continue;
         };
-        // The arm's direction at zero: from the shoulder to the farthest body below it.
+        // The arm's direction at zero: the upper arm's, from the shoulder to the first joint
+        // down the arm more than a tenth of the robot's height away (the elbow: a forearm bent
+        // at zero, as the G1's, must not count), else to the farthest body below it (the hand).
         let b0 = m.jnt_bodyid()[s.id] as usize;
-        let hand = super::farthest_below(m, &data, b0, s.anchor);
-        let d = to_torso(sub(data.xpos()[hand], s.anchor));
+        let hand = data.xpos()[super::farthest_below(m, &data, b0, s.anchor)];
+        let elbow = joints
+            .iter()
+            .filter(|j| {
+                let c = chain(m.jnt_bodyid()[j.id] as usize);
+                c.iter().any(|c| c.id == s.id) && dist(j.anchor, s.anchor) > 0.1 * height
+            })
+            .min_by_key(|j| chain(m.jnt_bodyid()[j.id] as usize).len())
+            .map_or(hand, |j| j.anchor);
+        let d = to_torso(sub(elbow, s.anchor));
         // The rotation about +Y that takes the arm's direction in the X–Z plane to straight down:
         // the arm's angle from down towards +X.
         let phi = d[0].atan2(-d[2]);
@@ -275,7 +335,7 @@ pub fn propose(model_path: &Path, relative: &str) -> Result<Proposal, RobotError
         let mut offset = 0.0;
         let mut check = name_disagrees(&s.name, "shoulder_pitch", side);
         // Only an arm in the sagittal plane (not held out sideways) has a pitch offset to find.
-        let sagittal = d[0].hypot(d[2]) > 0.7 * dist(data.xpos()[hand], s.anchor);
+        let sagittal = d[0].hypot(d[2]) > 0.7 * dist(elbow, s.anchor);
         if sagittal && phi.abs() > 0.35 {
             // Models are built at right angles: within 0.15 rad of a multiple of π/2, that.
             let quarter = (phi / std::f64::consts::FRAC_PI_2).round() * std::f64::consts::FRAC_PI_2;
@@ -327,6 +387,8 @@ pub fn propose(model_path: &Path, relative: &str) -> Result<Proposal, RobotError
     let steps = (0.01 / timestep).round().max(1.0);
     let mass: f64 = m.body_mass().iter().sum();
     let servo = servo_lines(m, &found, mass);
+    let com = data.subtree_com()[root][2] - lowest;
+    notes.extend(ankle_stiffness_note(m, &found, mass, com));
     let name = model_path
         .file_stem()
         .map_or("robot".into(), |s| s.to_string_lossy().into_owned());
@@ -387,6 +449,42 @@ fn named_side(n: &str) -> Option<&'static str> {
         (false, true) => Some("right"),
         _ => None,
     }
+}
+
+/// A note when the ankles' position actuators are too soft to hold the robot up open loop: an
+/// inverted pendulum of mass m with its centre of mass at height h topples unless the ankles
+/// together resist a tilt with more than m·g·h N·m/rad (models tuned for a learned policy that
+/// balances actively, as Menagerie's Booster T1 with kp 75, are).
+fn ankle_stiffness_note(
+    m: &MjModel,
+    found: &[Option<Found>; NUM_GAIT_JOINTS],
+    mass: f64,
+    com: f64,
+) -> Option<String> {
+    let (trn, gain, bias) = (
+        m.actuator_trnid(),
+        m.actuator_gainprm(),
+        m.actuator_biasprm(),
+    );
+    let stiffness = |gait: &str| -> Option<f64> {
+        let f = found[GAIT_JOINTS.iter().position(|g| g.name() == gait)?].as_ref()?;
+        let j = m.name_to_id(MjtObjBase::mjOBJ_JOINT, &f.joint)?;
+        (0..m.ffi().nu as usize)
+            .filter(|&a| trn[a][0] as usize == j && gain[a][0] > 0.0 && bias[a][1] == -gain[a][0])
+            .map(|a| gain[a][0])
+            .reduce(f64::max)
+    };
+    let total = stiffness("left_ankle_pitch")? + stiffness("right_ankle_pitch")?;
+    let need = mass * 9.81 * com;
+    (total < need).then(|| {
+        format!(
+            "the ankle pitch actuators' stiffness ({total:.0} N·m/rad, both ankles) is below \
+             m·g·h = {need:.0} N·m/rad ({mass:.1} kg, centre of mass {com:.2} m up): played open \
+             loop the robot topples; the model's gains are likely tuned for a policy that \
+             balances actively: raise kp on the leg actuators to the real robot's, or the walk \
+             cannot stand"
+        )
+    })
 }
 
 /// The `[servo]` lines for the model's actuators on the mapped joints (`mass`: the robot's, kg).

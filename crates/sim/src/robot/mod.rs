@@ -123,7 +123,7 @@ pub struct Robot {
     pub origin: String,
     /// Joint name → the name of its `jointpos` sensor (the league reports joints by these).
     pub joint_sensors: BTreeMap<String, String>,
-    /// The left and right sole bodies: the bodies the ankle roll joints move.
+    /// The left and right sole bodies: the bodies of the last ankle joint down each leg.
     pub feet: [usize; 2],
 }
 
