@@ -176,7 +176,9 @@ impl<'r> Session<'r> {
     /// The gait joints' angles (rad, gait conventions) from the last perception's joint sensors.
     fn joint_angles(&self) -> [f64; gait::NUM_GAIT_JOINTS] {
         std::array::from_fn(|j| {
-            let link = self.robot.gait_map[j];
+            let Some(link) = self.robot.gait_map[j] else {
+                return 0.0;
+            };
             let a = &self.robot.actuated[link.index];
             let deg = self
                 .robot

@@ -259,7 +259,9 @@ fn a_server_killed_mid_trial_is_a_clear_error_within_the_timeout_and_no_result()
 fn the_parallel_loop_adds_exactly_one_cycle_of_latency() {
     let robot = t1();
     // The left shoulder pitch: it swings freely (no contact) in any posture.
-    let a = &robot.actuated[robot.gait_map[gait::GaitJoint::LeftShoulderPitch.index()].index];
+    let a = &robot.actuated[robot.gait_map[gait::GaitJoint::LeftShoulderPitch.index()]
+        .unwrap()
+        .index];
     let sensor = robot
         .joint_sensor(&a.joint)
         .expect("the league robots report every joint")

@@ -89,7 +89,7 @@ fn a_push_from_behind_raises_the_ankle_targets_with_feedback_only() {
         ..Default::default()
     });
     let ankle = |t: &Vec<f64>, j: usize| {
-        let link = robot.gait_map[j];
+        let link = robot.gait_map[j].unwrap();
         link.to_gait(t[link.index])
     };
     let settle =

@@ -115,7 +115,7 @@ fn ankle_rule_keeps_soles_parallel_to_torso_in_forward_kinematics() {
                 let q = g.targets(t);
                 r.place(&mut data, 0.0, 0.0, 0.0);
                 for (j, _) in GAIT_JOINTS.iter().enumerate() {
-                    let link = r.gait_map[j];
+                    let link = r.gait_map[j].unwrap();
                     data.qpos_mut()[r.actuated[link.index].qpos] = link.to_model(q[j]);
                 }
                 data.forward();

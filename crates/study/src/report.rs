@@ -40,6 +40,8 @@ pub struct RunReport {
     pub best_fitness: f64,
     /// The best walk's trial statistics.
     pub stats: TrialStats,
+    /// The selection stage's pick's, on the same trials (a run with `--select`).
+    pub selected: Option<TrialStats>,
 }
 
 /// One row of history.csv: evaluations so far and the best fitness so far.
@@ -265,6 +267,7 @@ pub fn write_report(config: &ReportConfig) -> Result<RunReport> {
     let mut table6_rows = vec![(label.clone(), best.clone())];
     let mut table11_rows = vec![table11_row(&label, &stats)];
     let selected_path = dir.join("selected_gait.json");
+    let mut selected_stats = None;
     if selected_path.exists() {
         let selected = GaitFile::load(&selected_path)
             .with_context(|| format!("{}", selected_path.display()))?;
@@ -274,8 +277,10 @@ pub fn write_report(config: &ReportConfig) -> Result<RunReport> {
             .map(|t| t.0)
             .collect();
         let name = format!("selected ({label})");
-        table11_rows.push(table11_row(&name, &TrialStats::of(&runs)));
+        let stats = TrialStats::of(&runs);
+        table11_rows.push(table11_row(&name, &stats));
         table6_rows.push((name, selected));
+        selected_stats = Some(stats);
     }
     // Trial 0 of the evaluation above, filmed: the best walk (and the selection's pick beside it).
     let lanes: Vec<(String, Gait)> = table6_rows
@@ -339,5 +344,6 @@ pub fn write_report(config: &ReportConfig) -> Result<RunReport> {
         files,
         best_fitness,
         stats,
+        selected: selected_stats,
     })
 }

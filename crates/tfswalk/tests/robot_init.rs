@@ -265,6 +265,114 @@ fn init_handles_tilted_axes_roll_before_pitch_soft_servos_and_contactless_models
 }
 
 #[test]
+fn robots_without_ankle_rolls_or_arms_get_those_joints_absent() {
+    let dir = tmp("absent");
+    // No ankle rolls (as the Unitree H1) and no arms: the description lists them as absent, the
+    // checks say so, the robot still stands and walks.
+    let bare = robonova_variant(&dir, "bare", |x| {
+        let mut x = x;
+        for side in ["l", "r"] {
+            x = x
+                .replace(
+                    &format!(r#"<joint name="{side}_ankle_roll" axis="1 0 0" range="-0.8 0.8"/>"#),
+                    "",
+                )
+                .replace(
+                    &format!(
+                        r#"<position name="{side}_ankle_roll" joint="{side}_ankle_roll" ctrlrange="-0.8 0.8"/>"#
+                    ),
+                    "",
+                );
+        }
+        let arms = x.find("<!-- left arm -->").unwrap();
+        let end = x.find("  </worldbody>").unwrap();
+        let body_end = x[..end].rfind("</body>").unwrap();
+        x.replace_range(arms..body_end, "");
+        x.lines()
+            .filter(|l| !l.contains("shoulder") && !l.contains("elbow"))
+            .collect::<Vec<_>>()
+            .join("\n")
+    });
+    let out = dir.join("bare.toml");
+    let (ok, text, map) = init(&bare, &out);
+    assert!(ok && !text.contains("FAIL"), "{text}");
+    assert!(
+        text.contains("left_ankle_roll      absent (CHECK)"),
+        "{text}"
+    );
+    assert!(
+        text.contains("ok   sign right_shoulder_pitch  absent (the description's `absent`)"),
+        "{text}"
+    );
+    assert_eq!(map.len(), 8, "{map:?}");
+    let written = std::fs::read_to_string(&out).unwrap();
+    assert!(
+        written.contains(
+            r#"absent = ["left_ankle_roll", "left_shoulder_pitch", "right_ankle_roll", "right_shoulder_pitch"]"#
+        ),
+        "{written}"
+    );
+    assert!(
+        written.contains("the left leg has no ankle roll joint"),
+        "{written}"
+    );
+    let o = tfswalk(&[
+        "evaluate",
+        "--robot",
+        out.to_str().unwrap(),
+        "--gait",
+        "learned:robonova",
+        "--trials",
+        "2",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // Only ankle rolls and shoulder pitches may be absent, and not while mapped.
+    for (edit, says) in [
+        (
+            r#"absent = ["left_knee"]"#,
+            "absent[0]: 'left_knee' cannot be absent",
+        ),
+        (
+            r#"absent = ["left_hip_roll"]"#,
+            "absent[0]: 'left_hip_roll' cannot be absent",
+        ),
+    ] {
+        let bad = dir.join("bad.toml");
+        std::fs::write(
+            &bad,
+            written.replace(
+                r#"absent = ["left_ankle_roll", "left_shoulder_pitch", "right_ankle_roll", "right_shoulder_pitch"]"#,
+                edit,
+            ),
+        )
+        .unwrap();
+        let o = tfswalk(&["robot", "check", bad.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && err.contains(says), "{err}");
+    }
+    let twice = dir.join("twice.toml");
+    let shipped = std::fs::read_to_string(repo("robots/robonova/robonova.toml")).unwrap();
+    let model = repo("robots/robonova/robonova.xml");
+    std::fs::write(
+        &twice,
+        shipped
+            .replace(
+                "model = \"robonova.xml\"",
+                &format!("model = {:?}", model.to_str().unwrap()),
+            )
+            .replacen("\n[", "\nabsent = [\"left_ankle_roll\"]\n\n[", 1),
+    )
+    .unwrap();
+    let o = tfswalk(&["robot", "check", twice.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("is absent and mapped in [joints] at once"),
+        "{err}"
+    );
+}
+
+#[test]
 fn init_takes_a_urdf_and_the_loader_completes_it() {
     let dir = tmp("urdf");
     let urdf = repo("crates/sim/tests/models/testbiped.urdf");
@@ -298,6 +406,38 @@ fn init_takes_a_urdf_and_the_loader_completes_it() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let lines: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(lines.as_array().unwrap().len(), 18);
+    // The description asks for the selection stage; `optimize` runs it unless told otherwise.
+    assert!(written.contains("\nselect = 8\n"), "{written}");
+    let run = |extra: &[&str], out: &str| {
+        let out = dir.join(out);
+        let (robot, dest) = (dir.join("biped.toml"), out.to_str().unwrap());
+        let mut args = vec![
+            "optimize",
+            "--robot",
+            robot.to_str().unwrap(),
+            "--evals",
+            "40",
+            "--runs",
+            "1",
+            "--report-trials",
+            "0",
+            "--select-trials",
+            "5",
+            "--json",
+            "--out",
+            dest,
+        ];
+        args.extend_from_slice(extra);
+        let o = tfswalk(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        out
+    };
+    assert!(run(&[], "sel").join("selected_gait.json").exists());
+    assert!(
+        !run(&["--select", "0"], "nosel")
+            .join("selected_gait.json")
+            .exists()
+    );
 }
 
 #[test]

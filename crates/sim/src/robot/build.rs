@@ -2,7 +2,7 @@
 //! robot) and the validation of every name in the description against the compiled model.
 
 use super::league::{LEAGUE_PREFIX, load_league_model};
-use super::spec::{RobotSpec, SpaceSpec, parse_spec};
+use super::spec::{MAX_SELECT, MAY_BE_ABSENT, RobotSpec, SpaceSpec, parse_spec};
 use super::*;
 use crate::servo::ServoSpec;
 use gait::GaitJoint;
@@ -284,17 +284,42 @@ impl Robot {
                 ));
             }
         }
-        let mut gait_map = [GaitLink {
-            index: 0,
-            sign: 1.0,
-            offset: 0.0,
-        }; NUM_GAIT_JOINTS];
+        if spec.select > MAX_SELECT {
+            return Err(invalid(
+                "select",
+                format!("{} is out of range 0..={MAX_SELECT}", spec.select),
+            ));
+        }
+        for (i, name) in spec.absent.iter().enumerate() {
+            let field = format!("absent[{i}]");
+            if !MAY_BE_ABSENT.contains(&name.as_str()) {
+                return Err(invalid(
+                    &field,
+                    format!(
+                        "'{name}' cannot be absent (only {} can: a walk needs the others)",
+                        MAY_BE_ABSENT.join(", ")
+                    ),
+                ));
+            }
+            if spec.joints.contains_key(name) {
+                return Err(invalid(
+                    &field,
+                    format!("'{name}' is absent and mapped in [joints] at once"),
+                ));
+            }
+        }
+        let mut gait_map = [None; NUM_GAIT_JOINTS];
         for gj in GAIT_JOINTS {
             let field = format!("joints.{}", gj.name());
+            if spec.absent.iter().any(|a| a == gj.name()) {
+                continue;
+            }
             let js = spec.joints.get(gj.name()).ok_or_else(|| {
                 invalid(
                     &field,
-                    "missing: every gait joint needs a model joint".into(),
+                    "missing: every gait joint needs a model joint (ankle rolls and shoulder \
+                     pitches the robot lacks go in `absent`)"
+                        .into(),
                 )
             })?;
             if model
@@ -316,11 +341,11 @@ impl Robot {
             if !js.offset.is_finite() {
                 return Err(invalid(&format!("{field}.offset"), "must be finite".into()));
             }
-            gait_map[gj.index()] = GaitLink {
+            gait_map[gj.index()] = Some(GaitLink {
                 index: idx,
                 sign: js.sign,
                 offset: js.offset,
-            };
+            });
         }
         if !(spec.fall.min_up >= -1.0 && spec.fall.min_up <= 1.0) {
             return Err(invalid("fall.min_up", "must lie in [-1, 1]".into()));
@@ -338,13 +363,15 @@ impl Robot {
             }
         }
         // The sole: the body of whichever ankle joint comes last down the leg (the roll on
-        // most robots; the pitch where it follows the roll, as on Apptronik's Apollo).
+        // most robots; the pitch where it follows the roll, as on Apptronik's Apollo, or where
+        // there is no roll).
         let body_of = |j: GaitJoint| {
-            let joint = &actuated[gait_map[j.index()].index].joint;
+            let link = gait_map[j.index()]?;
+            let joint = &actuated[link.index].joint;
             let id = model
                 .name_to_id(MjtObjBase::mjOBJ_JOINT, joint)
                 .expect("an actuated joint of the model");
-            model.jnt_bodyid()[id] as usize
+            Some(model.jnt_bodyid()[id] as usize)
         };
         let depth = |mut b: usize| {
             let mut n = 0;
@@ -359,8 +386,11 @@ impl Robot {
             (GaitJoint::RightAnkleRoll, GaitJoint::RightAnklePitch),
         ]
         .map(|(roll, pitch)| {
-            let (r, p) = (body_of(roll), body_of(pitch));
-            if depth(p) > depth(r) { p } else { r }
+            let p = body_of(pitch).expect("ankle pitches are never absent");
+            match body_of(roll) {
+                Some(r) if depth(r) >= depth(p) => r,
+                _ => p,
+            }
         });
         Ok(Robot {
             feet,

@@ -80,7 +80,14 @@ pub fn check(robot: &Robot) -> Vec<CheckLine> {
     for (g, gj) in GAIT_JOINTS.iter().enumerate() {
         let name = gj.name();
         let left = name.starts_with("left");
-        let link = robot.gait_map[g];
+        let Some(link) = robot.gait_map[g] else {
+            out.push(line(
+                format!("sign {name}"),
+                true,
+                "absent (the description's `absent`): the robot has no such joint".into(),
+            ));
+            continue;
+        };
         let body = m.jnt_bodyid()[joint_id(robot, link.index)] as usize;
         let (what, measure, want) = expected(name);
         let value = |data: &MjData<&MjModel>| -> f64 {

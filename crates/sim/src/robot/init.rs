@@ -235,7 +235,24 @@ pub fn propose(model_path: &Path, relative: &str) -> Result<Proposal, RobotError
             .filter(|j| kind(j) == Kind::Pitch && !j.name.to_lowercase().contains("toe"))
             .collect();
         let rolls: Vec<&&Joint> = leg.iter().filter(|j| kind(j) == Kind::Roll).collect();
-        if pitches.len() < 3 || rolls.len() < 2 {
+        // A single roll joint above the knee is the hip roll of a robot without ankle rolls (the
+        // Unitree H1); below it, no hip roll: no walk.
+        // The knee: of the pitch joints between the first (hip) and the last (ankle), the one
+        // nearest halfway down.
+        let knee = pitches.len().checked_sub(1).and_then(|last| {
+            let mid = 0.5 * (pitches[0].anchor[2] + pitches[last].anchor[2]);
+            pitches.get(1..last)?.iter().copied().min_by(|a, b| {
+                (a.anchor[2] - mid)
+                    .abs()
+                    .total_cmp(&(b.anchor[2] - mid).abs())
+            })
+        });
+        let no_hip_roll = match (rolls.as_slice(), knee) {
+            ([], _) => true,
+            ([only], Some(knee)) => only.anchor[2] < knee.anchor[2] - 1e-6,
+            _ => false,
+        };
+        if pitches.len() < 3 || no_hip_roll {
             let axes: Vec<String> = leg
                 .iter()
                 .map(|j| {
@@ -249,7 +266,7 @@ pub fn propose(model_path: &Path, relative: &str) -> Result<Proposal, RobotError
                 "the {side} leg ({} joints from the root to body '{}': {}, axes in the torso \
                  frame) has {} pitch and {} roll joints (a pitch turns about the torso's Y, a \
                  roll about its X, each within 37°): a walk needs hip, knee and ankle pitch and \
-                 hip and ankle roll",
+                 a hip roll (an ankle roll where there is one)",
                 leg.len(),
                 name_of(MjtObjBase::mjOBJ_BODY, body),
                 axes.join(", "),
@@ -258,28 +275,28 @@ pub fn propose(model_path: &Path, relative: &str) -> Result<Proposal, RobotError
             )));
         }
         let (hip, ankle) = (pitches[0], pitches[pitches.len() - 1]);
-        let mid = 0.5 * (hip.anchor[2] + ankle.anchor[2]);
-        let knee = pitches[1..pitches.len() - 1]
-            .iter()
-            .min_by(|a, b| {
-                (a.anchor[2] - mid)
-                    .abs()
-                    .total_cmp(&(b.anchor[2] - mid).abs())
-            })
-            .expect("three pitch joints");
+        let knee = knee.expect("three pitch joints");
         let extra = |what: &str, n: usize| {
             (n > 0)
                 .then(|| format!("the {side} leg has {n} more {what} joints; check which is which"))
         };
         let pitch_note = extra("pitch", pitches.len() - 3);
-        let roll_note = extra("roll", rolls.len() - 2);
-        for (gait, j, note) in [
+        let roll_note = extra("roll", rolls.len().saturating_sub(2));
+        let mut mapped = vec![
             ("hip_pitch", *hip, pitch_note.clone()),
-            ("knee", **knee, pitch_note.clone()),
+            ("knee", *knee, pitch_note.clone()),
             ("ankle_pitch", *ankle, pitch_note),
             ("hip_roll", *rolls[0], roll_note.clone()),
-            ("ankle_roll", *rolls[rolls.len() - 1], roll_note),
-        ] {
+        ];
+        if rolls.len() >= 2 {
+            mapped.push(("ankle_roll", *rolls[rolls.len() - 1], roll_note));
+        } else {
+            notes.push(format!(
+                "the {side} leg has no ankle roll joint (one roll joint, above the knee: the hip \
+                 roll): {side}_ankle_roll is absent, the walk's ankle roll dropped; check"
+            ));
+        }
+        for (gait, j, note) in mapped {
             let axis = if gait.ends_with("roll") {
                 j.axis[0]
             } else {
@@ -309,8 +326,8 @@ pub fn propose(model_path: &Path, relative: &str) -> Result<Proposal, RobotError
             .min_by_key(|j| chain(m.jnt_bodyid()[j.id] as usize).len());
         let Some(s) = shoulder else {
             notes.push(format!(
-                "no {side} shoulder pitch joint found (a pitch joint beside the torso): give \
-                 {side}_shoulder_pitch by hand"
+                "no {side} shoulder pitch joint found (a pitch joint beside the torso): \
+                 {side}_shoulder_pitch is absent; map it in [joints] if the robot has one"
             ));
             continue;
         };
@@ -573,7 +590,9 @@ fn servo_lines(m: &MjModel, found: &[Option<Found>; NUM_GAIT_JOINTS], mass: f64)
         ]
     } else if acts.iter().all(|&a| is_motor(a)) {
         // Torque motors: an agent's velocity loop over velocity motors of the motors' force
-        // limit (SimSpark's hinges are such motors, driven this way).
+        // limit (SimSpark's hinges are such motors, driven this way). The strongest motor's:
+        // MuJoCo holds each motor's torque within its own control range as well (a knee may
+        // have 300 N·m where an ankle has 40, as on the Unitree H1).
         let limit = acts
             .iter()
             .map(|&a| {
@@ -582,14 +601,16 @@ fn servo_lines(m: &MjModel, found: &[Option<Found>; NUM_GAIT_JOINTS], mass: f64)
                     .min(m.actuator_ctrlrange()[a][0].abs())
             })
             .filter(|f| f.is_finite() && *f > 0.0)
-            .fold(f64::INFINITY, f64::min);
+            .fold(f64::NAN, f64::max);
         vec![
             "kind = \"velocity_loop\"".into(),
             "# CHECK: the mapped joints' actuators are torque motors: tfswalk drives them as velocity"
                 .into(),
-            "# motors of max_force N·m (the motors' control range) behind a position loop of gain"
+            "# motors of max_force N·m (the strongest motor's control range; each motor is held"
                 .into(),
-            "# 1/s; check the gain, the top speed (rad/s) and the force".into(),
+            "# within its own as well) behind a position loop of gain 1/s; check the gain, the top"
+                .into(),
+            "# speed (rad/s) and the force".into(),
             "gain = 12.0".into(),
             "max_speed = 6.0".into(),
             format!(
@@ -659,6 +680,22 @@ impl Proposal {
             "# The root body's height with the lowest geom on the floor, legs as modelled (m)."
         );
         let _ = writeln!(w, "spawn_height = {}", fmt(self.spawn_height));
+        let _ = writeln!(
+            w,
+            "# `tfswalk optimize` races the last 8 best-so-far walks on fresh trials after its \
+             budget\n# (selected_gait.json): a new robot's 3-run fitness is easily fooled by \
+             lucky noise;\n# 0 = the paper's protocol alone. `--select N` overrides it."
+        );
+        let _ = writeln!(w, "select = 8");
+        let absent = self.absent();
+        if !absent.is_empty() {
+            let _ = writeln!(
+                w,
+                "# Gait joints the robot does not have: their targets are dropped."
+            );
+            let names: Vec<String> = absent.iter().map(|a| format!("\"{a}\"")).collect();
+            let _ = writeln!(w, "absent = [{}]", names.join(", "));
+        }
         let _ = writeln!(w, "\n[servo]");
         for l in &self.servo {
             let _ = writeln!(w, "{l}");
@@ -692,6 +729,7 @@ impl Proposal {
                         f.sign as i32
                     );
                 }
+                None if absent.contains(&g.name()) => {}
                 None => {
                     let _ = writeln!(w, "# CHECK: {} not found: name the model joint", g.name());
                     let _ = writeln!(w, "# {} = {{ joint = \"?\", sign = 1 }}", g.name());
@@ -709,9 +747,20 @@ impl Proposal {
         s
     }
 
-    /// Whether every gait joint was found.
+    /// The gait joints not found that a description may list as `absent` (ankle rolls and
+    /// shoulder pitches).
+    pub fn absent(&self) -> Vec<&'static str> {
+        GAIT_JOINTS
+            .iter()
+            .zip(&self.joints)
+            .filter(|(g, f)| f.is_none() && super::MAY_BE_ABSENT.contains(&g.name()))
+            .map(|(g, _)| g.name())
+            .collect()
+    }
+
+    /// Whether every gait joint was found or may be absent.
     pub fn complete(&self) -> bool {
-        self.joints.iter().all(Option::is_some)
+        self.joints.iter().filter(|f| f.is_none()).count() == self.absent().len()
     }
 }
 

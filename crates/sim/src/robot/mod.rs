@@ -18,7 +18,7 @@ pub mod spec;
 
 pub use bundled::{BUNDLED, Bundled};
 pub use league::{LEAGUE_PREFIX, league_robots_dir, venv_candidates};
-pub use spec::{FallRule, GaitLink, JointSpec, PsoSettings, RobotSpec, SpaceSpec};
+pub use spec::{FallRule, GaitLink, JointSpec, MAY_BE_ABSENT, PsoSettings, RobotSpec, SpaceSpec};
 
 use gait::{GAIT_JOINTS, JointTargets, NUM_GAIT_JOINTS, SearchSpace};
 use mujoco_rs::prelude::*;
@@ -113,8 +113,9 @@ pub struct Robot {
     pub root_qpos: Option<usize>,
     /// Every actuated joint, in actuator order.
     pub actuated: Vec<Actuated>,
-    /// For each gait joint (in [`GAIT_JOINTS`] order): its actuated joint, sign and offset.
-    pub gait_map: [GaitLink; NUM_GAIT_JOINTS],
+    /// For each gait joint (in [`GAIT_JOINTS`] order): its actuated joint, sign and offset; None
+    /// for a joint the description lists as `absent`.
+    pub gait_map: [Option<GaitLink>; NUM_GAIT_JOINTS],
     /// Simulation steps per control period.
     pub control_steps: usize,
     /// The default search space.
@@ -225,11 +226,10 @@ impl Robot {
         &self.spec.name
     }
 
-    /// The rest pose in gait-joint space.
+    /// The rest pose in gait-joint space (0 for an absent joint).
     pub fn rest_gait(&self) -> JointTargets {
         std::array::from_fn(|j| {
-            let link = self.gait_map[j];
-            link.to_gait(self.actuated[link.index].rest)
+            self.gait_map[j].map_or(0.0, |link| link.to_gait(self.actuated[link.index].rest))
         })
     }
 
@@ -239,15 +239,18 @@ impl Robot {
             *o = a.rest;
         }
         for (link, g) in self.gait_map.iter().zip(gait) {
-            out[link.index] = link.to_model(*g);
+            if let Some(link) = link {
+                out[link.index] = link.to_model(*g);
+            }
         }
     }
 
-    /// The gait joints' angles (gait conventions) read from a `qpos` vector.
+    /// The gait joints' angles (gait conventions) read from a `qpos` vector (0 for an absent one).
     pub fn gait_angles(&self, qpos: &[f64]) -> JointTargets {
         std::array::from_fn(|j| {
-            let link = self.gait_map[j];
-            link.to_gait(qpos[self.actuated[link.index].qpos])
+            self.gait_map[j].map_or(0.0, |link| {
+                link.to_gait(qpos[self.actuated[link.index].qpos])
+            })
         })
     }
 

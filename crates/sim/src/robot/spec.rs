@@ -75,6 +75,17 @@ pub enum SpaceSpec {
     Bounds(BTreeMap<String, [f64; 2]>),
 }
 
+/// The gait joints a description may list as `absent`: a walk is still a walk without them.
+pub const MAY_BE_ABSENT: [&str; 4] = [
+    "left_ankle_roll",
+    "right_ankle_roll",
+    "left_shoulder_pitch",
+    "right_shoulder_pitch",
+];
+
+/// The largest `select` a robot description may give (walks raced by the selection stage).
+pub const MAX_SELECT: usize = 100;
+
 /// The largest `command_delay` a robot description may give (control periods).
 pub const MAX_COMMAND_DELAY: u32 = 10;
 
@@ -109,12 +120,22 @@ pub struct RobotSpec {
     pub fall: FallRule,
     /// Gait joint name → model joint.
     pub joints: BTreeMap<String, JointSpec>,
+    /// Gait joints the robot does not have (only [`MAY_BE_ABSENT`]: the Unitree H1 has no ankle
+    /// roll, some bipeds have no arms): their targets are dropped.
+    #[serde(default)]
+    pub absent: Vec<String>,
     /// Rest angles (rad) by model joint name; others rest at 0.
     #[serde(default)]
     pub rest: BTreeMap<String, f64>,
     /// The gait (preset name or file) commands use when none is given.
     #[serde(default)]
     pub default_gait: Option<String>,
+    /// The selection stage `tfswalk optimize` runs on this robot when `--select` is not given
+    /// (0 = none, the paper's protocol; the bundled robots have 0): the last N distinct
+    /// best-so-far walks raced on fresh trials. `robot init` proposes 8: a new robot's 3-run
+    /// fitness is easily fooled by lucky noise.
+    #[serde(default)]
+    pub select: usize,
     /// The paper's PSO settings that `optimize --algo pso` uses on this robot: `table2` (the
     /// Robonova-I's, the default) or `table8` (the 3D-soccer Nao's).
     #[serde(default)]

@@ -185,9 +185,10 @@ pub struct OptimizeArgs {
     /// re-evaluate the last N distinct best-so-far walks (and, with cmaes, the final mean) with
     /// the same noise draws — raced, or --select-trials trials each (--select-method) — and
     /// write the pick to selected_gait.json (the table of all of them to selection.csv). A 3-run
-    /// evaluation can be fooled by lucky draws; this cannot as easily.
-    #[arg(long, default_value_t = 0)]
-    pub select: usize,
+    /// evaluation can be fooled by lucky draws; this cannot as easily. Default: the robot
+    /// description's `select` (0 for the bundled robots; `robot init` writes 8).
+    #[arg(long)]
+    pub select: Option<usize>,
     /// Trials per candidate of the selection stage (--select); with racing, the most a
     /// candidate gets.
     #[arg(long, default_value_t = 20)]
@@ -238,10 +239,7 @@ impl OptimizeArgs {
             self.transfer_protocol.is_none() || self.transfer_scale.is_some(),
             "--transfer-protocol is the transfer leg's protocol: it needs --transfer-scale"
         );
-        anyhow::ensure!(
-            self.select == 0 || self.select_trials > 0,
-            "--select-trials must be at least 1"
-        );
+        anyhow::ensure!(self.select_trials > 0, "--select-trials must be at least 1");
         anyhow::ensure!(
             (1..=1000).contains(&self.max_evaluations),
             "--max-evaluations = {}: must be in 1..=1000",
@@ -266,6 +264,7 @@ impl OptimizeArgs {
         );
         // PSO's settings are the robot's (the paper's Table 8 on the Nao); --sigma0 is CMA-ES's.
         let robot = study::walks::load_robot(&self.robot)?;
+        let select = self.select.unwrap_or(robot.spec.select);
         let optimizer = match study::run::optimizer_for(self.algo, &robot) {
             OptimizerConfig::Cmaes(c) => OptimizerConfig::Cmaes(optim::CmaesConfig {
                 sigma0: self.sigma0,
@@ -298,8 +297,8 @@ impl OptimizeArgs {
                 scale,
                 protocol: self.transfer_protocol.clone(),
             }),
-            selection: (self.select > 0).then_some(Selection {
-                candidates: self.select,
+            selection: (select > 0).then_some(Selection {
+                candidates: select,
                 trials: self.select_trials,
                 method: self.select_method,
             }),

@@ -46,5 +46,11 @@ pub fn run(a: ReportArgs) -> Result<()> {
         "  best fitness {:.3}; {} trials: x {:.2} ± {:.2} m, |y| {:.2} m, falls {}",
         r.best_fitness, s.trials, s.x_mean, s.x_sd, s.y_abs_mean, s.falls
     );
+    if let Some(s) = &r.selected {
+        println!(
+            "  selected walk; {} trials: x {:.2} ± {:.2} m, |y| {:.2} m, falls {}",
+            s.trials, s.x_mean, s.x_sd, s.y_abs_mean, s.falls
+        );
+    }
     Ok(())
 }

@@ -296,6 +296,9 @@ fn init(a: InitArgs) -> Result<()> {
                 },
                 if f.check.is_some() { "  (CHECK)" } else { "" }
             ),
+            None if p.absent().contains(&g.name()) => {
+                println!("  {:<20} absent (CHECK)", g.name())
+            }
             None => println!("  {:<20} NOT FOUND (CHECK)", g.name()),
         }
     }
