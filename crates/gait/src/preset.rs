@@ -87,7 +87,7 @@ pub const PRESETS: &[Preset] = &[
 /// The best walk this project found for each robot, shipped as `learned:<robot>` presets: gait
 /// files (with the command, seed and commit that produced them in `provenance`) kept next to the
 /// robot under `robots/<robot>/learned.json`; a walk they replaced keeps a name of its own
-/// (`learned:t1-open`, the open-loop T1 walk before the closed-loop one).
+/// (`learned:t1-open` and `learned:k1-open`, the open-loop walks before the closed-loop ones).
 pub const LEARNED: &[(&str, &str)] = &[
     (
         "learned:robonova",
@@ -108,6 +108,10 @@ pub const LEARNED: &[(&str, &str)] = &[
     (
         "learned:k1",
         include_str!("../../../robots/k1/learned.json"),
+    ),
+    (
+        "learned:k1-open",
+        include_str!("../../../robots/k1/learned-open.json"),
     ),
 ];
 

@@ -20,10 +20,11 @@ fn read(p: &Path) -> String {
 }
 
 /// `tfswalk evaluate --robot R --gait learned:R --trials 4 --seed 1 --json` before the move (the
-/// Nao's since its SimSpark calibration of 2026-12-16; the T1's since its closed-loop walk of
-/// 2026-12-17, the open-loop one it replaced as `learned:t1-open`), and
+/// Nao's since its SimSpark calibration of 2026-12-16; the T1's and the K1's since their
+/// closed-loop walks of 2026-12-17, the open-loop ones they replaced as `learned:t1-open` and
+/// `learned:k1-open`), and
 /// the Robonova-I's walk at 60 % under randomization (`--seed 2 --scale 0.6 --randomize`).
-const PINNED: [(&str, &str); 6] = [
+const PINNED: [(&str, &str); 7] = [
     (
         "robonova",
         r#"{"trials":4,"x_mean":8.099986173379072,"x_sd":0.02921869666016914,"y_abs_mean":0.4412337839726102,"y_abs_sd":0.29699857079410796,"time_mean":20.0,"time_sd":0.0,"falls":0,"fitness_mean":9.65875238940646}"#,
@@ -42,6 +43,10 @@ const PINNED: [(&str, &str); 6] = [
     ),
     (
         "k1",
+        r#"{"trials":4,"x_mean":15.482201037740298,"x_sd":0.09721172144169675,"y_abs_mean":0.6797017580353188,"y_abs_sd":0.4823227183939588,"time_mean":20.0,"time_sd":0.0,"falls":0,"fitness_mean":16.80249927970498}"#,
+    ),
+    (
+        "k1-open",
         r#"{"trials":4,"x_mean":12.793892364901957,"x_sd":0.17618197590497736,"y_abs_mean":1.3587794129762791,"y_abs_sd":1.0262526553379052,"time_mean":20.0,"time_sd":0.0,"falls":0,"fitness_mean":13.43511295192568}"#,
     ),
     (
@@ -59,6 +64,7 @@ fn the_learned_walks_evaluate_to_the_pinned_digits() {
                 &["--seed", "2", "--scale", "0.6", "--randomize"],
             ),
             "t1-open" => ("t1", &["--seed", "1"]),
+            "k1-open" => ("k1", &["--seed", "1"]),
             r => (r, &["--seed", "1"]),
         };
         let gait = if name == "robonova-60" {
