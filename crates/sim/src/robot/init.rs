@@ -235,8 +235,6 @@ pub fn propose(model_path: &Path, relative: &str) -> Result<Proposal, RobotError
             .filter(|j| kind(j) == Kind::Pitch && !j.name.to_lowercase().contains("toe"))
             .collect();
         let rolls: Vec<&&Joint> = leg.iter().filter(|j| kind(j) == Kind::Roll).collect();
-        // A single roll joint above the knee is the hip roll of a robot without ankle rolls (the
-        // Unitree H1); below it, no hip roll: no walk.
         // The knee: of the pitch joints between the first (hip) and the last (ankle), the one
         // nearest halfway down.
         let knee = pitches.len().checked_sub(1).and_then(|last| {
@@ -247,6 +245,8 @@ pub fn propose(model_path: &Path, relative: &str) -> Result<Proposal, RobotError
                     .total_cmp(&(b.anchor[2] - mid).abs())
             })
         });
+        // A single roll joint above the knee is the hip roll of a robot without ankle rolls (the
+        // Unitree H1); below it, no hip roll: no walk.
         let no_hip_roll = match (rolls.as_slice(), knee) {
             ([], _) => true,
             ([only], Some(knee)) => only.anchor[2] < knee.anchor[2] - 1e-6,
