@@ -103,10 +103,10 @@ impl WalkTemplate {
     /// The model's parameters of a search point `x`, and the template with the point's gains when
     /// it tunes them.
     pub fn split(&self, x: &[f64]) -> (Params, WalkTemplate) {
-        let n = self.model.params().len();
+        let (n, k) = (self.model.params().len(), crate::balance::TUNED.len());
         let mut t = *self;
-        if self.tune_balance && x.len() >= n + 8 {
-            t.balance = Some(self.balance.unwrap_or_default().with_vector(&x[n..n + 8]));
+        if self.tune_balance && x.len() >= n + k {
+            t.balance = Some(self.balance.unwrap_or_default().with_vector(&x[n..n + k]));
         }
         (Params::from_vector(self.model, &x[..n.min(x.len())]), t)
     }

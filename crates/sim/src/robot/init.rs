@@ -478,16 +478,12 @@ fn ankle_stiffness_note(
     mass: f64,
     com: f64,
 ) -> Option<String> {
-    let (trn, gain, bias) = (
-        m.actuator_trnid(),
-        m.actuator_gainprm(),
-        m.actuator_biasprm(),
-    );
+    let (trn, gain) = (m.actuator_trnid(), m.actuator_gainprm());
     let stiffness = |gait: &str| -> Option<f64> {
         let f = found[GAIT_JOINTS.iter().position(|g| g.name() == gait)?].as_ref()?;
         let j = m.name_to_id(MjtObjBase::mjOBJ_JOINT, &f.joint)?;
         (0..m.ffi().nu as usize)
-            .filter(|&a| trn[a][0] as usize == j && gain[a][0] > 0.0 && bias[a][1] == -gain[a][0])
+            .filter(|&a| trn[a][0] as usize == j && position_actuator(m, a))
             .map(|a| gain[a][0])
             .reduce(f64::max)
     };
@@ -502,6 +498,12 @@ fn ankle_stiffness_note(
              cannot stand"
         )
     })
+}
+
+/// Whether actuator `a` is a MuJoCo `<position>`: gain kp, bias [0, −kp, −kv].
+fn position_actuator(m: &MjModel, a: usize) -> bool {
+    let (gain, bias) = (m.actuator_gainprm()[a], m.actuator_biasprm()[a]);
+    gain[0] > 0.0 && bias[1] == -gain[0] && bias[2] <= 0.0
 }
 
 /// The `[servo]` lines for the model's actuators on the mapped joints (`mass`: the robot's, kg).
@@ -529,8 +531,8 @@ fn servo_lines(m: &MjModel, found: &[Option<Found>; NUM_GAIT_JOINTS], mass: f64)
             .unwrap_or("")
             .to_string()
     };
-    // MuJoCo's <position>: gain kp, bias [0, −kp, −kv]; <velocity>: bias [0, 0, −kv].
-    let is_position = |a: usize| gain[a][0] > 0.0 && bias[a][1] == -gain[a][0] && bias[a][2] <= 0.0;
+    let is_position = |a: usize| position_actuator(m, a);
+    // MuJoCo's <velocity>: bias [0, 0, −kv].
     let is_velocity = |a: usize| bias[a][1] == 0.0 && bias[a][2] < 0.0;
     // <motor>: gain 1, no bias.
     let is_motor = |a: usize| gain[a][0] == 1.0 && bias[a].iter().all(|b| *b == 0.0);

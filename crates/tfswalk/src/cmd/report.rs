@@ -41,16 +41,21 @@ pub fn run(a: ReportArgs) -> Result<()> {
     for p in &r.files {
         println!("  {}", p.display());
     }
-    let s = &r.stats;
     println!(
-        "  best fitness {:.3}; {} trials: x {:.2} ± {:.2} m, |y| {:.2} m, falls {}",
-        r.best_fitness, s.trials, s.x_mean, s.x_sd, s.y_abs_mean, s.falls
+        "  best fitness {:.3}; {}",
+        r.best_fitness,
+        trials_line(&r.stats)
     );
     if let Some(s) = &r.selected {
-        println!(
-            "  selected walk; {} trials: x {:.2} ± {:.2} m, |y| {:.2} m, falls {}",
-            s.trials, s.x_mean, s.x_sd, s.y_abs_mean, s.falls
-        );
+        println!("  selected walk; {}", trials_line(s));
     }
     Ok(())
+}
+
+/// "N trials: x … ± … m, |y| … m, falls F", as the report's summary lines print it.
+fn trials_line(s: &study::TrialStats) -> String {
+    format!(
+        "{} trials: x {:.2} ± {:.2} m, |y| {:.2} m, falls {}",
+        s.trials, s.x_mean, s.x_sd, s.y_abs_mean, s.falls
+    )
 }
