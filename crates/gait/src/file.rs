@@ -115,6 +115,12 @@ pub struct GaitFile {
     /// Balance feedback (`"balance": {"ankle_pitch": [kp, kd], …}`, [`crate::balance`]); absent:
     /// none, as the paper.
     pub balance: Option<crate::balance::Balance>,
+    /// Step timing from foot contact (`"step_timing": {"gain": …}`, [`crate::timing`]); absent:
+    /// none, as the paper.
+    pub timing: Option<crate::timing::StepTiming>,
+    /// The speed servo (`"speed_servo": {"speed": …, "gain": …}`, [`crate::pace`]); absent:
+    /// none, as the paper.
+    pub pace: Option<crate::pace::SpeedServo>,
     /// Steps (half-periods) of the start-up amplitude ramp (`"startup": {"ramp_steps": N}`); the
     /// paper's 3 when absent. Part of the walk: it is what a robot plays from standing.
     pub ramp_steps: f64,
@@ -143,6 +149,10 @@ struct Wire {
     heading_hold: Option<HeadingHold>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     balance: Option<crate::balance::Balance>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    step_timing: Option<crate::timing::StepTiming>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    speed_servo: Option<crate::pace::SpeedServo>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     startup: Option<WireStartup>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -236,6 +246,8 @@ impl GaitFile {
             transfer: Transfer::default(),
             heading: None,
             balance: None,
+            timing: None,
+            pace: None,
             ramp_steps: PAPER_RAMP_STEPS,
             description: None,
             provenance: None,
@@ -248,6 +260,8 @@ impl GaitFile {
         g.knee = self.knee;
         g.heading = self.heading;
         g.balance = self.balance;
+        g.timing = self.timing;
+        g.pace = self.pace;
         g.startup.ramp_steps = self.ramp_steps;
         g
     }
@@ -311,6 +325,8 @@ impl GaitFile {
             transfer,
             heading: wire.heading_hold,
             balance: wire.balance,
+            timing: wire.step_timing,
+            pace: wire.speed_servo,
             ramp_steps: wire.startup.map_or(PAPER_RAMP_STEPS, |s| s.ramp_steps),
             description: wire.description,
             provenance: wire.provenance,
@@ -363,9 +379,12 @@ impl GaitFile {
                 format!("must be a finite number, got {}", h.gain),
             );
         }
-        if let Some(b) = &self.balance
-            && let Err(e) = b.check()
-        {
+        let feedback = [
+            self.balance.map(|b| b.check()),
+            self.timing.map(|t| t.check()),
+            self.pace.map(|p| p.check()),
+        ];
+        if let Some(Err(e)) = feedback.into_iter().flatten().find(Result::is_err) {
             let (field, msg) = e.split_once(" = ").unwrap_or((&e, ""));
             return bad(field, msg.to_string());
         }
@@ -411,6 +430,8 @@ impl GaitFile {
             }),
             heading_hold: self.heading,
             balance: self.balance,
+            step_timing: self.timing,
+            speed_servo: self.pace,
             startup: (self.ramp_steps != PAPER_RAMP_STEPS).then_some(WireStartup {
                 ramp_steps: self.ramp_steps,
             }),
@@ -467,11 +488,31 @@ mod tests {
             limit: 0.1,
             ..Default::default()
         });
+        g.timing = Some(crate::StepTiming {
+            gain: 0.5,
+            ..Default::default()
+        });
+        g.pace = Some(crate::SpeedServo {
+            speed: 0.4,
+            gain: 0.3,
+            ..Default::default()
+        });
         g.ramp_steps = 6.0;
         g.description = Some("test".into());
         g.provenance = Some(json!({"seed": 3}));
         let back = GaitFile::from_json(&g.to_json().to_string()).unwrap();
         assert_eq!(back, g);
+        assert_eq!(back.gait().timing, g.timing);
+        assert_eq!(back.gait().pace, g.pace);
+        let mut v = g.to_json();
+        v["step_timing"]["gain"] = json!(2.0);
+        assert_eq!(
+            err(v),
+            "field 'step_timing.gain': 2: must be a number in [0, 1] (of the phase error)"
+        );
+        let mut v = g.to_json();
+        v["speed_servo"]["speed"] = json!(-1.0);
+        assert!(err(v).starts_with("field 'speed_servo.speed': -1"));
         assert_eq!(back.gait().heading, Some(HeadingHold { gain: 1.5 }));
         assert_eq!(back.gait().startup.ramp_steps, 6.0);
         assert_eq!(back.gait().balance, g.balance);

@@ -10,6 +10,9 @@
 //! * [`steer`] — heading hold: optional closed-loop steering (this project's, not the paper's).
 //! * [`balance`] — balance feedback: ankle and hip corrections from the torso's tilt and rate
 //!   (this project's, not the paper's).
+//! * [`timing`] — step timing: the pattern's clock sped up or slowed down from foot touchdowns
+//!   (this project's).
+//! * [`pace`] — the speed servo: the stride adapted to keep a commanded speed (this project's).
 //! * [`omni`] — the commanded walk: forward, backward, sideways and turning speed set a straight
 //!   walk's terms, played under changing commands with rate limits (this project's).
 //! * [`template`] — a walk without its parameter values (model, knee, heading hold, start-up).
@@ -46,15 +49,18 @@ pub mod balance;
 pub mod file;
 pub mod model;
 pub mod omni;
+pub mod pace;
 pub mod preset;
 pub mod space;
 pub mod steer;
 pub mod template;
 pub mod tfs;
+pub mod timing;
 
 pub use balance::{Balance, BalanceState};
 pub use file::{GaitFile, GaitFileError, Transfer};
 pub use model::{Model, Param, Params};
+pub use pace::{Pace, SpeedServo};
 pub use preset::{LEARNED, PAPER_PRESET_KNEE, PRESETS, preset, preset_names};
 pub use space::{Bound, ParamError, SearchSpace};
 pub use steer::{HeadingFilter, HeadingHold};
@@ -63,3 +69,4 @@ pub use tfs::{
     GAIT_JOINTS, Gait, GaitJoint, JointTargets, KneeVariant, NUM_GAIT_JOINTS, PAPER_RAMP_STEPS,
     StartUp,
 };
+pub use timing::{StepClock, StepTiming};

@@ -53,7 +53,31 @@ pub struct WalkTemplate {
     /// parameters followed by [`crate::balance::TUNED`].
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub tune_balance: bool,
+    /// Step timing from foot contact ([`crate::timing`]): fixed, or with `tune_timing` the start
+    /// of the gain tuned; `None`: none, the paper's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub step_timing: Option<crate::timing::StepTiming>,
+    /// The optimizer tunes step timing's gain (in [0, 1]) with the pattern, after the balance
+    /// gains in the search vector.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub tune_timing: bool,
+    /// The speed servo ([`crate::pace`]); `None`: none, the paper's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed_servo: Option<crate::pace::SpeedServo>,
 }
+
+/// One feedback gain that an optimization tunes with the pattern: its name (as gait files and
+/// history columns name it) and its search box.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TunedGain {
+    /// The name, e.g. `balance.ankle_pitch.kp` or `step_timing.gain`.
+    pub name: String,
+    /// The box [lo, hi].
+    pub bounds: [f64; 2],
+}
+
+/// The box of step timing's tuned gain.
+pub const TIMING_GAIN_BOUNDS: [f64; 2] = [0.0, 1.0];
 
 impl WalkTemplate {
     /// The paper's walk of `model`: paper knee, open loop, 3-step ramp.
@@ -65,6 +89,9 @@ impl WalkTemplate {
             ramp_steps: PAPER_RAMP_STEPS,
             balance: None,
             tune_balance: false,
+            step_timing: None,
+            tune_timing: false,
+            speed_servo: None,
         }
     }
 
@@ -87,6 +114,12 @@ impl WalkTemplate {
         if let Some(b) = &self.balance {
             b.check()?;
         }
+        if let Some(t) = &self.step_timing {
+            t.check()?;
+        }
+        if let Some(p) = &self.speed_servo {
+            p.check()?;
+        }
         Ok(())
     }
 
@@ -96,17 +129,71 @@ impl WalkTemplate {
         g.knee = self.knee;
         g.heading = self.heading_hold;
         g.balance = self.balance;
+        g.timing = self.step_timing;
+        g.pace = self.speed_servo;
         g.startup.ramp_steps = self.ramp_steps;
         g
+    }
+
+    /// The feedback gains the search vector carries after the model's parameters, in order: the
+    /// balance gains ([`crate::balance::TUNED`]) with `tune_balance`, step timing's gain with
+    /// `tune_timing`.
+    pub fn tuned(&self) -> Vec<TunedGain> {
+        let mut out = Vec::new();
+        if self.tune_balance {
+            for (g, b) in crate::balance::TUNED
+                .iter()
+                .zip(crate::balance::TUNED_BOUNDS)
+            {
+                out.push(TunedGain {
+                    name: format!("balance.{g}"),
+                    bounds: b,
+                });
+            }
+        }
+        if self.tune_timing {
+            out.push(TunedGain {
+                name: "step_timing.gain".into(),
+                bounds: TIMING_GAIN_BOUNDS,
+            });
+        }
+        out
+    }
+
+    /// The tuned gains' values of a walk with these feedback settings (the template's own where
+    /// the walk has none), in [`WalkTemplate::tuned`]'s order.
+    pub fn tuned_values(
+        &self,
+        balance: Option<crate::balance::Balance>,
+        timing: Option<crate::timing::StepTiming>,
+    ) -> Vec<f64> {
+        let mut out = Vec::new();
+        if self.tune_balance {
+            out.extend(balance.or(self.balance).unwrap_or_default().to_vector());
+        }
+        if self.tune_timing {
+            out.push(timing.or(self.step_timing).unwrap_or_default().gain);
+        }
+        out
     }
 
     /// The model's parameters of a search point `x`, and the template with the point's gains when
     /// it tunes them.
     pub fn split(&self, x: &[f64]) -> (Params, WalkTemplate) {
-        let (n, k) = (self.model.params().len(), crate::balance::TUNED.len());
+        let n = self.model.params().len();
         let mut t = *self;
-        if self.tune_balance && x.len() >= n + k {
-            t.balance = Some(self.balance.unwrap_or_default().with_vector(&x[n..n + k]));
+        let mut rest = x.get(n..).unwrap_or_default();
+        let k = crate::balance::TUNED.len();
+        if self.tune_balance && rest.len() >= k {
+            t.balance = Some(self.balance.unwrap_or_default().with_vector(&rest[..k]));
+            rest = &rest[k..];
+        }
+        if self.tune_timing && !rest.is_empty() {
+            let timing = self.step_timing.unwrap_or_default();
+            t.step_timing = Some(crate::timing::StepTiming {
+                gain: rest[0],
+                ..timing
+            });
         }
         (Params::from_vector(self.model, &x[..n.min(x.len())]), t)
     }
@@ -117,6 +204,8 @@ impl WalkTemplate {
         g.knee = self.knee;
         g.heading = self.heading_hold;
         g.balance = self.balance;
+        g.timing = self.step_timing;
+        g.pace = self.speed_servo;
         g.ramp_steps = self.ramp_steps;
         g
     }
@@ -130,6 +219,9 @@ impl WalkTemplate {
             ramp_steps: file.ramp_steps,
             balance: file.balance,
             tune_balance: false,
+            step_timing: file.timing,
+            tune_timing: false,
+            speed_servo: file.pace,
         }
     }
 }

@@ -177,6 +177,13 @@ pub struct Gait {
     /// `None`: none, as the paper.
     #[serde(default)]
     pub balance: Option<crate::balance::Balance>,
+    /// Step timing from foot contact (this project's; see [`crate::timing`]); `None`: the
+    /// pattern's clock is the walk's, as the paper.
+    #[serde(default)]
+    pub timing: Option<crate::timing::StepTiming>,
+    /// The speed servo (this project's; see [`crate::pace`]); `None`: the stride as learned.
+    #[serde(default)]
+    pub pace: Option<crate::pace::SpeedServo>,
 }
 
 /// The left leg's and arm's angles at one phase (before mirroring).
@@ -202,6 +209,8 @@ impl Gait {
             startup: StartUp::default(),
             heading: None,
             balance: None,
+            timing: None,
+            pace: None,
         }
     }
 

@@ -164,7 +164,7 @@ impl<'r> Agent<'r> {
             rng: ChaCha8Rng::seed_from_u64(0),
             ticks: 0,
             settle_ticks: ticks(SETTLE_S, CYCLE),
-            feedback: Feedback::of(&gait),
+            feedback: Feedback::commanded(&gait, CYCLE),
         })
     }
 
@@ -221,7 +221,7 @@ impl<'r> Agent<'r> {
                 }
             }
             let t = (self.ticks - self.settle_ticks) as f64 * CYCLE;
-            let mut cmd = self.player.targets(t);
+            let mut cmd = self.player.targets(self.feedback.time(t));
             self.feedback.correct(&mut cmd);
             cmd
         };
@@ -237,7 +237,7 @@ impl<'r> Agent<'r> {
         )?;
         self.ticks += 1;
         if !settling {
-            self.feedback.perceived(sensed);
+            self.feedback.perceived(sensed, true);
         }
         let (p, q) = (sensed.pos, sensed.quat);
         Ok(State {

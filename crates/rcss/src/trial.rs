@@ -159,6 +159,23 @@ impl<'r> Session<'r> {
         }
     }
 
+    /// Puts the scratch state in the perceived pose — the torso's perceived position and
+    /// orientation, the joints' perceived angles (the spawn pose before any perception) — by
+    /// forward kinematics: what filming and the soles' heights are computed from.
+    fn pose_scratch(&mut self) {
+        let robot = self.robot;
+        let last = &self.last;
+        let (pos, quat) = match (last.torso_pos, last.torso_quat) {
+            (Some(p), Some(q)) => (p, q),
+            // No pose perceived (never so after `place`): the spawn pose.
+            _ => ([0.0, 0.0, robot.spec.spawn_height], [1.0, 0.0, 0.0, 0.0]),
+        };
+        robot.set_pose(&mut self.scratch, pos, quat, |joint| {
+            let sensor = robot.joint_sensor(joint)?;
+            last.joints.get(sensor).map(|(deg, _)| deg.to_radians())
+        });
+    }
+
     /// Runs one trial of `gait` with noise from `rng` (pose and heading jitter, actuator noise),
     /// logging the torso and joints when `log` is given: the walk task of
     /// [`sim::episode::run_episode`] with this session as its plant.
@@ -276,12 +293,16 @@ impl Plant for Session<'_> {
     ) -> Result<Sensed, RcssError> {
         self.cycle(targets)?;
         let (pos, quat) = self.torso()?;
+        // The robot has no foot sensors: the soles' heights from the perceived pose.
+        self.pose_scratch();
+        let feet = self.robot.feet;
         Ok(Sensed {
             pos,
             quat,
             up: up_z(quat),
             // The perceived gyro is in deg/s, torso frame.
             gyro: self.last.gyro.unwrap_or_default().map(f64::to_radians),
+            soles: feet.map(|f| self.scratch.xpos()[f][2]),
             diverged: false,
         })
     }
@@ -295,17 +316,7 @@ impl Plant for Session<'_> {
 /// perceived angles, the rest by forward kinematics on the session's scratch state.
 impl Filmable for Session<'_> {
     fn shoot(&mut self, scene: &Scene, film: &mut Film) {
-        let robot = self.robot;
-        let last = &self.last;
-        let (pos, quat) = match (last.torso_pos, last.torso_quat) {
-            (Some(p), Some(q)) => (p, q),
-            // No pose perceived (never so after `place`): the spawn pose.
-            _ => ([0.0, 0.0, robot.spec.spawn_height], [1.0, 0.0, 0.0, 0.0]),
-        };
-        robot.set_pose(&mut self.scratch, pos, quat, |joint| {
-            let sensor = robot.joint_sensor(joint)?;
-            last.joints.get(sensor).map(|(deg, _)| deg.to_radians())
-        });
+        self.pose_scratch();
         scene.poses(&self.scratch, &mut film.poses);
         film.qpos.extend_from_slice(self.scratch.qpos());
     }

@@ -127,6 +127,45 @@ fn a_heading_hold_walk_steers_from_the_servers_orientation() {
     server.stop();
 }
 
+/// Step timing in the league: the T1 has no foot sensors, so the session takes the soles'
+/// heights from the forward kinematics of the perceived joint angles and torso pose; from those
+/// each foot is heard landing once a period, as in process, and a walk with step timing on plays
+/// in the server and stays up.
+#[test]
+fn step_timing_hears_touchdowns_from_the_perceived_kinematics() {
+    let robot = t1();
+    let mut server = Server::start(Duration::from_secs(60)).expect("server");
+    let mut session = open_t1(&robot, &server);
+    let mut gait = gait::preset("learned:t1").unwrap().gait();
+    let timing = gait::StepTiming {
+        gain: 0.5,
+        ..Default::default()
+    };
+    gait.timing = Some(timing);
+    let cfg = ExperimentConfig {
+        walk_s: 4.0,
+        noise: sim::NoiseConfig::none(),
+        ..ExperimentConfig::default()
+    };
+    let mut rng = sim::noise::stream(1, 0, 0);
+    let mut plant = sim::episode::Recorded::new(&mut session);
+    let r = sim::episode::run_episode(&mut plant, &robot, &gait, &cfg, &mut rng, None)
+        .unwrap_or_else(|e| panic!("{e}; server: {}", server.crash_report()));
+    assert!(!r.fell && r.x > 1.0, "walked with step timing: {r:?}");
+    let settle = (cfg.settle_s / 0.02).round() as usize;
+    let heard = sim::episode::touchdowns(&gait, timing, &plant.sensed, settle, 0.02);
+    let expected = 2.0 * cfg.walk_s / gait.period();
+    assert!(
+        (heard.len() as f64 - expected).abs() <= 3.0,
+        "{} touchdowns in {} s, {expected:.1} steps",
+        heard.len(),
+        cfg.walk_s
+    );
+    drop(plant);
+    session.close();
+    server.stop();
+}
+
 #[test]
 fn unreachable_server_is_a_clear_error() {
     let port = TcpListener::bind("127.0.0.1:0")

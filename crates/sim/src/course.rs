@@ -515,7 +515,7 @@ pub fn run_course<P: Plant>(
         gait,
         settings: walk.settings,
     });
-    let mut feedback = Feedback::of(&gait);
+    let mut feedback = Feedback::commanded(&gait, period);
     let mut t = 0.0;
     // The planned pose (commands integrated), and the squared errors.
     let mut plan = [0.0f64; 3];
@@ -543,7 +543,7 @@ pub fn run_course<P: Plant>(
             };
             // The controller's command is within range by construction; a script's was checked.
             let _ = player.command(command);
-            let mut cmd = player.targets(t);
+            let mut cmd = player.targets(feedback.time(t));
             feedback.correct(&mut cmd);
             let sensed = act(
                 plant,
@@ -556,7 +556,7 @@ pub fn run_course<P: Plant>(
                 log.as_deref_mut().map(|l| &mut l.ctrl),
             )?;
             t += period;
-            feedback.perceived(sensed);
+            feedback.perceived(sensed, true);
             let (p, q) = (sensed.pos, sensed.quat);
             if let Some(log) = log.as_deref_mut() {
                 log.t.push(cfg.settle_s + t);

@@ -27,6 +27,9 @@ pub struct Sensed {
     pub up: f64,
     /// The torso's angular velocity in its own frame (rad/s): what a gyro reads.
     pub gyro: [f64; 3],
+    /// The heights (m, world z) of the left and right sole bodies' origins: the simulation's, or
+    /// the forward kinematics of the perceived joint angles and torso pose (step timing's input).
+    pub soles: [f64; 2],
     /// The simulation diverged (NaN/Inf state or a bad acceleration): scored as a fall.
     pub diverged: bool,
 }
@@ -92,6 +95,85 @@ impl<P: Plant + ?Sized> Plant for &mut P {
     fn gait_angles(&self) -> [f64; NUM_GAIT_JOINTS] {
         (**self).gait_angles()
     }
+}
+
+/// A plant that records the actuator targets it is given and what it sensed after each period:
+/// for looking at a walk's perceptions (the soles' heights, the gyro) after the fact, on any
+/// plant.
+pub struct Recorded<P> {
+    /// The plant played on.
+    pub inner: P,
+    /// Each period's actuator targets.
+    pub targets: Vec<Vec<f64>>,
+    /// Each period's perception.
+    pub sensed: Vec<Sensed>,
+}
+
+impl<P> Recorded<P> {
+    /// Records `inner`.
+    pub fn new(inner: P) -> Recorded<P> {
+        Recorded {
+            inner,
+            targets: Vec::new(),
+            sensed: Vec::new(),
+        }
+    }
+}
+
+impl<P: Plant> Plant for Recorded<P> {
+    type Error = P::Error;
+    fn period(&self) -> f64 {
+        self.inner.period()
+    }
+    fn posture_shift(&mut self, posture: &JointTargets) -> [f64; 2] {
+        self.inner.posture_shift(posture)
+    }
+    fn place(&mut self, dx: f64, dy: f64, yaw_deg: f64) -> Result<[f64; 3], Self::Error> {
+        self.inner.place(dx, dy, yaw_deg)
+    }
+    fn torso(&self) -> Result<([f64; 3], [f64; 4]), Self::Error> {
+        self.inner.torso()
+    }
+    fn offsets(&self) -> Option<&[f64]> {
+        self.inner.offsets()
+    }
+    fn actuate(
+        &mut self,
+        targets: &[f64],
+        walking: bool,
+        rng: &mut ChaCha8Rng,
+        ctrl_log: Option<&mut Vec<Vec<f64>>>,
+    ) -> Result<Sensed, Self::Error> {
+        self.targets.push(targets.to_vec());
+        let s = self.inner.actuate(targets, walking, rng, ctrl_log)?;
+        self.sensed.push(s);
+        Ok(s)
+    }
+    fn gait_angles(&self) -> [f64; NUM_GAIT_JOINTS] {
+        self.inner.gait_angles()
+    }
+}
+
+/// The touchdowns (walk time s, and the detection) that step timing `timing` hears in a run's
+/// perceptions `sensed` of a walk `gait` (the settling's `settle` perceptions first, one every
+/// `period` s): the sequence the walk's own clock heard when it had that option.
+pub fn touchdowns(
+    gait: &Gait,
+    timing: gait::StepTiming,
+    sensed: &[Sensed],
+    settle: usize,
+    period: f64,
+) -> Vec<(f64, gait::timing::Touchdown)> {
+    let ramp = gait.startup.ramp_steps * gait.period() / 2.0;
+    let mut clock = gait::StepClock::new(timing, gait.period(), ramp);
+    let mut out = Vec::new();
+    for (i, s) in sensed.iter().enumerate().skip(settle) {
+        let t = (i + 1 - settle) as f64 * period;
+        if let Some(d) = clock.heard(t, s.soles, period) {
+            out.push((t, d));
+        }
+    }
+    out
 }
 
 /// How far (m) the torso's settling displacement `moved` (world frame) is from the shift the
@@ -176,30 +258,77 @@ impl Start {
     }
 }
 
-/// Balance feedback during one walk ([`gait::balance`]), fed the plant's perceptions: the walk
-/// task, the course runner and the league agent correct their targets here.
+/// The closed-loop terms of one walk fed the plant's perceptions — balance feedback
+/// ([`gait::balance`]), step timing ([`gait::timing`]) and the speed servo ([`gait::pace`]): the
+/// walk task, the course runner and the league agent correct their targets and their pattern's
+/// clock here, so each plays them identically from what it perceives.
 pub struct Feedback {
+    gait: Gait,
+    period: f64,
     balance: Option<gait::BalanceState>,
+    clock: Option<gait::StepClock>,
+    pace: Option<gait::Pace>,
     last: Option<Sensed>,
+    walked: f64,
 }
 
 impl Feedback {
-    /// Feedback for `gait`'s balance option (none: corrections are no-ops).
-    pub fn of(gait: &Gait) -> Feedback {
+    /// Feedback for `gait`'s closed-loop options (none: corrections are no-ops), perceived every
+    /// `period` s.
+    pub fn of(gait: &Gait, period: f64) -> Feedback {
         Feedback {
+            gait: *gait,
+            period,
             balance: gait::BalanceState::of(gait),
+            clock: gait::StepClock::of(gait),
+            pace: gait::Pace::of(gait),
             last: None,
+            walked: 0.0,
         }
     }
 
-    /// Hears what the plant sensed after a period.
-    pub fn perceived(&mut self, sensed: Sensed) {
-        self.last = Some(sensed);
+    /// Feedback for a commanded walk's straight `gait`: as [`Feedback::of`] without the speed
+    /// servo, since the command sets the stride.
+    pub fn commanded(gait: &Gait, period: f64) -> Feedback {
+        Feedback {
+            pace: None,
+            ..Feedback::of(gait, period)
+        }
     }
 
-    /// Adds the corrections for the last perception (the torso's tilt and gyro) to `cmd`;
-    /// nothing before the first perception or without the option.
+    /// The pattern's time for walk time `t` (s): `t` itself unless step timing moved the clock.
+    pub fn time(&self, t: f64) -> f64 {
+        self.clock.as_ref().map_or(t, |c| c.time(t))
+    }
+
+    /// Hears what the plant sensed after a period; `walking`: the period was one of walking (the
+    /// walk's clock and speed are measured from those).
+    pub fn perceived(&mut self, sensed: Sensed, walking: bool) {
+        self.last = Some(sensed);
+        if !walking {
+            return;
+        }
+        self.walked += self.period;
+        if let Some(c) = self.clock.as_mut() {
+            c.heard(self.walked, sensed.soles, self.period);
+        }
+        if let Some(p) = self.pace.as_mut() {
+            let tau = self
+                .clock
+                .as_ref()
+                .map_or(self.walked, |c| c.time(self.walked));
+            let yaw = gait::steer::yaw_of(sensed.quat);
+            p.heard(tau, [sensed.pos[0], sensed.pos[1]], yaw);
+        }
+    }
+
+    /// Adds the corrections for the last perception to `cmd`: the speed servo's stride, then the
+    /// balance corrections for the torso's tilt and gyro; nothing before the first perception or
+    /// without the options.
     pub fn correct(&mut self, cmd: &mut JointTargets) {
+        if let Some(p) = &self.pace {
+            p.apply(&self.gait, cmd);
+        }
         if let (Some(b), Some(s)) = (self.balance.as_mut(), self.last) {
             b.apply(s.quat, s.gyro, cmd);
         }
@@ -250,7 +379,7 @@ pub fn run_episode<P: Plant>(
     let (mut x0, mut y0) = (start.at[0], start.at[1]);
     let mut result = RunResult::empty();
     let mut heading = gait::HeadingFilter::of(&gait);
-    let mut feedback = Feedback::of(&gait);
+    let mut feedback = Feedback::of(&gait, period);
     // The tracking fitness's heading: at the start of walking, the last one, the turn so far.
     let mut yaw = [0.0f64; 3];
     for tick in 0..settle_ticks + walk_ticks {
@@ -266,7 +395,8 @@ pub fn run_episode<P: Plant>(
                 break;
             }
         }
-        let mut cmd = gait.command(&rest_gait, t);
+        // Step timing moves the pattern's clock while walking (never while settling).
+        let mut cmd = gait.command(&rest_gait, feedback.time(t));
         if walking && let Some(h) = heading.as_mut() {
             let (_, q) = plant.torso()?;
             h.apply(&gait, gait::steer::yaw_of(q), period, &mut cmd);
@@ -284,7 +414,7 @@ pub fn run_episode<P: Plant>(
             &mut targets,
             log.as_deref_mut().map(|l| &mut l.ctrl),
         )?;
-        feedback.perceived(sensed);
+        feedback.perceived(sensed, walking);
         let p = sensed.pos;
         if let Some(log) = log.as_deref_mut() {
             let q = sensed.quat;

@@ -243,6 +243,7 @@ impl<M: ModelType> Plant for MujocoPlant<'_, M> {
             quat: self.data.xquat()[t],
             up: self.data.xmat()[t][8],
             gyro,
+            soles: robot.feet.map(|f| self.data.xpos()[f][2]),
             diverged,
         })
     }

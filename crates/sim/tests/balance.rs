@@ -2,51 +2,11 @@
 //! feedback answers by raising both ankle pitch targets (toes down, the restoring direction of the
 //! gait conventions); the open-loop walk's targets do not change with the push. A walk without
 //! the option plays as before.
-use gait::JointTargets;
-use rand_chacha::ChaCha8Rng;
-use sim::episode::{Plant, Sensed, run_episode};
+use sim::episode::{Recorded, run_episode};
 use sim::experiment::ScheduledPush;
 use sim::mujoco_rs::prelude::MjData;
 use sim::plant::MujocoPlant;
 use sim::{ExperimentConfig, NoiseConfig, Robot};
-
-/// A plant that records the targets it is given.
-struct Recorder<P> {
-    inner: P,
-    targets: Vec<Vec<f64>>,
-}
-
-impl<P: Plant> Plant for Recorder<P> {
-    type Error = P::Error;
-    fn period(&self) -> f64 {
-        self.inner.period()
-    }
-    fn posture_shift(&mut self, posture: &JointTargets) -> [f64; 2] {
-        self.inner.posture_shift(posture)
-    }
-    fn place(&mut self, dx: f64, dy: f64, yaw_deg: f64) -> Result<[f64; 3], Self::Error> {
-        self.inner.place(dx, dy, yaw_deg)
-    }
-    fn torso(&self) -> Result<([f64; 3], [f64; 4]), Self::Error> {
-        self.inner.torso()
-    }
-    fn offsets(&self) -> Option<&[f64]> {
-        self.inner.offsets()
-    }
-    fn actuate(
-        &mut self,
-        targets: &[f64],
-        walking: bool,
-        rng: &mut ChaCha8Rng,
-        ctrl_log: Option<&mut Vec<Vec<f64>>>,
-    ) -> Result<Sensed, Self::Error> {
-        self.targets.push(targets.to_vec());
-        self.inner.actuate(targets, walking, rng, ctrl_log)
-    }
-    fn gait_angles(&self) -> [f64; gait::NUM_GAIT_JOINTS] {
-        self.inner.gait_angles()
-    }
-}
 
 /// The targets of one run of `gait` (noise off), pushed from behind at 1 s when `push`, and the
 /// torso's pitch per tick.
@@ -63,10 +23,7 @@ fn run(robot: &Robot, gait: &gait::Gait, push: bool) -> (Vec<Vec<f64>>, Vec<f64>
         ..ExperimentConfig::default()
     };
     let mut data = MjData::new(&robot.model);
-    let mut plant = Recorder {
-        inner: MujocoPlant::new(robot, &mut data, &cfg, None),
-        targets: Vec::new(),
-    };
+    let mut plant = Recorded::new(MujocoPlant::new(robot, &mut data, &cfg, None));
     let mut rng = sim::noise::stream(1, 0, 0);
     let mut log = sim::Trajectory::default();
     let Ok(r) = run_episode(&mut plant, robot, gait, &cfg, &mut rng, Some(&mut log));

@@ -278,6 +278,17 @@ impl OptimizeConfig {
         if w.tune_balance {
             s += " --tune-balance";
         }
+        if let Some(t) = &w.step_timing {
+            let json = serde_json::to_string(t).expect("plain data");
+            s += &format!(" --step-timing '{json}'");
+        }
+        if w.tune_timing {
+            s += " --tune-timing";
+        }
+        if let Some(p) = &w.speed_servo {
+            let json = serde_json::to_string(p).expect("plain data");
+            s += &format!(" --speed-servo '{json}'");
+        }
         s += &self.protocol.flags();
         if let Some(t) = &self.transfer {
             s += &format!(" --transfer-scale {}", t.scale);

@@ -137,9 +137,9 @@ impl Study {
     /// The search box of the config's model.
     pub fn bounds(&self) -> Result<Bounds> {
         let (mut lo, mut hi) = self.space.limits(self.config.walk.model);
-        if self.config.walk.tune_balance {
-            lo.extend(gait::balance::TUNED_BOUNDS.map(|b| b[0]));
-            hi.extend(gait::balance::TUNED_BOUNDS.map(|b| b[1]));
+        for g in self.config.walk.tuned() {
+            lo.push(g.bounds[0]);
+            hi.push(g.bounds[1]);
         }
         Bounds::new(lo, hi).context("search space")
     }
@@ -162,19 +162,18 @@ impl Study {
         self.space
             .validate(model, &x)
             .with_context(|| format!("--init {init}: outside the search space"))?;
-        if self.config.walk.tune_balance {
-            // The start walk's gains, else the template's, within their box.
-            let start = g.balance.or(self.config.walk.balance).unwrap_or_default();
-            let v = start.to_vector();
-            for (i, (v, [lo, hi])) in v.iter().zip(gait::balance::TUNED_BOUNDS).enumerate() {
-                anyhow::ensure!(
-                    (lo..=hi).contains(v),
-                    "--init {init}: balance {} = {v} is outside the tuned box [{lo}, {hi}]",
-                    gait::balance::TUNED[i]
-                );
-            }
-            x.extend(v);
+        // The start walk's gains, else the template's, within their box.
+        let walk = &self.config.walk;
+        let gains = walk.tuned_values(g.balance, g.timing);
+        for (v, tuned) in gains.iter().zip(walk.tuned()) {
+            let [lo, hi] = tuned.bounds;
+            anyhow::ensure!(
+                (lo..=hi).contains(v),
+                "--init {init}: {} = {v} is outside the tuned box [{lo}, {hi}]",
+                tuned.name
+            );
         }
+        x.extend(gains);
         Ok(Some(x))
     }
 

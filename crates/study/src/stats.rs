@@ -89,14 +89,9 @@ pub fn draw_columns(ev: &Evaluator, seed: u64, trials: usize) -> Vec<DrawColumns
 /// named as in gait files (",Oh,A,…", then ",balance.ankle_pitch.kp,…" for tuned gains);
 /// history.csv and selection.csv share them.
 pub fn param_columns(walk: &gait::WalkTemplate) -> String {
-    let tuned = if walk.tune_balance {
-        &gait::balance::TUNED[..]
-    } else {
-        &[]
-    };
     let model = walk.model.params().iter().map(|p| format!(",{}", p.name()));
     model
-        .chain(tuned.iter().map(|g| format!(",balance.{g}")))
+        .chain(walk.tuned().iter().map(|g| format!(",{}", g.name)))
         .collect()
 }
 

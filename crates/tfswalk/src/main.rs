@@ -34,7 +34,7 @@ enum Command {
     Evaluate(cmd::evaluate::EvaluateArgs),
     /// Optimize a walk (the main job): PSO, GA or CMA-ES over the robot's search space, with
     /// checkpoints every generation and --resume.
-    Optimize(cmd::optimize::OptimizeArgs),
+    Optimize(Box<cmd::optimize::OptimizeArgs>),
     /// Measure simulation throughput: bare mj_step against the full evaluator, and evaluations
     /// per second with 1 and all threads.
     Bench(cmd::bench::BenchArgs),
@@ -103,7 +103,7 @@ fn main() -> ExitCode {
         Command::Robot(c) => cmd::robot::run(c),
         Command::Stand(a) => cmd::robot::stand(a),
         Command::Evaluate(a) => cmd::evaluate::run(a),
-        Command::Optimize(a) => cmd::optimize::run(a),
+        Command::Optimize(a) => cmd::optimize::run(*a),
         Command::Bench(a) => cmd::bench::run(a),
         Command::Course(a) => cmd::course::run(a),
         Command::Omni(c) => cmd::course::run_omni(c),

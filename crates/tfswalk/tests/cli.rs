@@ -1420,3 +1420,73 @@ fn optimize_tunes_balance_gains_with_the_pattern() {
     ]);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn optimize_tunes_step_timing_with_the_pattern_and_carries_the_speed_servo() {
+    let dir = tmp("tune-timing");
+    let d = dir.to_str().unwrap();
+    ok(&[
+        "optimize",
+        "--robot",
+        "robonova",
+        "--model",
+        "am",
+        "--knee",
+        "smooth",
+        "--algo",
+        "cmaes",
+        "--init",
+        "learned:robonova",
+        "--sigma0",
+        "0.05",
+        "--step-timing",
+        r#"{"gain":0.3,"limit":0.05}"#,
+        "--tune-timing",
+        "--speed-servo",
+        r#"{"speed":0.3,"gain":0.5}"#,
+        "--evals",
+        "12",
+        "--runs",
+        "1",
+        "--report-trials",
+        "0",
+        "--threads",
+        "2",
+        "--out",
+        d,
+    ]);
+    let history = std::fs::read_to_string(dir.join("history.csv")).unwrap();
+    let header = history.lines().next().unwrap();
+    assert!(header.ends_with(",Dm,step_timing.gain"), "{header}");
+    let best: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("best_gait.json")).unwrap())
+            .unwrap();
+    let g = best["step_timing"]["gain"].as_f64().unwrap();
+    assert!((0.0..=1.0).contains(&g), "{g}");
+    // The tuned gain, the limit kept.
+    assert_eq!(best["step_timing"]["limit"], 0.05);
+    assert_eq!(best["speed_servo"]["speed"], 0.3);
+    let cmd = best["provenance"]["command"].as_str().unwrap();
+    assert!(
+        cmd.contains(" --tune-timing") && cmd.contains(" --speed-servo '{"),
+        "{cmd}"
+    );
+    ok(&[
+        "evaluate",
+        "--robot",
+        "robonova",
+        "--gait",
+        &format!("{d}/best_gait.json"),
+        "--trials",
+        "2",
+    ]);
+    fails(
+        &["optimize", "--step-timing", r#"{"gain":2}"#],
+        "step_timing.gain = 2: must be a number in [0, 1]",
+    );
+    fails(
+        &["optimize", "--speed-servo", r#"{"speed":0.3}"#],
+        "missing field `gain`",
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -29,8 +29,31 @@ fn parse_balance(s: &str) -> Result<gait::Balance, String> {
     Ok(b)
 }
 
+/// Parses a JSON option of type `T` (`--step-timing`, `--speed-servo`), checked by `check`;
+/// `example` shows the expected form.
+fn parse_json<T: serde::de::DeserializeOwned>(
+    s: &str,
+    example: &str,
+    check: impl Fn(&T) -> Result<(), String>,
+) -> Result<T, String> {
+    let v: T =
+        serde_json::from_str(s).map_err(|e| format!("'{s}': {e} (expected e.g. {example})"))?;
+    check(&v)?;
+    Ok(v)
+}
+
+/// Parses `--step-timing JSON`.
+fn parse_timing(s: &str) -> Result<gait::StepTiming, String> {
+    parse_json(s, r#"{"gain": 0.5}"#, gait::StepTiming::check)
+}
+
+/// Parses `--speed-servo JSON`.
+fn parse_servo(s: &str) -> Result<gait::SpeedServo, String> {
+    parse_json(s, r#"{"speed": 0.6, "gain": 0.5}"#, gait::SpeedServo::check)
+}
+
 /// Flags that describe the run and so cannot be combined with `--config FILE`.
-const RUN_FLAGS: [&str; 31] = [
+const RUN_FLAGS: [&str; 34] = [
     "robot",
     "space",
     "model",
@@ -43,6 +66,9 @@ const RUN_FLAGS: [&str; 31] = [
     "heading_gain",
     "balance",
     "tune_balance",
+    "step_timing",
+    "tune_timing",
+    "speed_servo",
     "ramp_steps",
     "report_trials",
     "sigma0",
@@ -140,6 +166,25 @@ pub struct OptimizeArgs {
     /// vector, starting from --init's walk's gains or --balance's (its limit kept).
     #[arg(long)]
     pub tune_balance: bool,
+    /// Step timing from foot contact in every walk evaluated (closed loop, this project's; see
+    /// docs/feedback.md): the pattern's clock sped up or slowed down so that each foot lands at
+    /// its usual phase. JSON with gain (0..=1: the fraction of a touchdown's phase error
+    /// corrected), limit (largest correction per touchdown, fraction of the period; 0: 0.1) and
+    /// clearance (m a sole must rise above the other to count as swinging; 0: 0.005), e.g.
+    /// '{"gain":0.5}'. The walks written carry it as "step_timing".
+    #[arg(long, value_name = "JSON", value_parser = parse_timing)]
+    pub step_timing: Option<gait::StepTiming>,
+    /// Tune step timing's gain (in [0, 1]) with the pattern, after the balance gains in the search
+    /// vector, starting from --init's walk's or --step-timing's (gain 0 when neither has one).
+    #[arg(long)]
+    pub tune_timing: bool,
+    /// The speed servo in every walk evaluated (closed loop, this project's; see
+    /// docs/feedback.md): the stride adapts at each step to keep the commanded speed. JSON with
+    /// speed (m/s), gain (stride change per m/s of error per step), min and max (the stride's
+    /// range; default 0.5 and 1.5), e.g. '{"speed":0.6,"gain":0.5}'. The walks written carry it
+    /// as "speed_servo".
+    #[arg(long, value_name = "JSON", value_parser = parse_servo)]
+    pub speed_servo: Option<gait::SpeedServo>,
     /// Start-up ramp of every walk evaluated: the steps (half-periods) over which the amplitudes
     /// rise from 0 after settling. The paper's is 3; a longer one (this project's option) eases a
     /// fast walk's first steps from standing. The walks written carry it as "startup".
@@ -286,6 +331,9 @@ impl OptimizeArgs {
                 ramp_steps: self.ramp_steps,
                 balance: self.balance,
                 tune_balance: self.tune_balance,
+                step_timing: self.step_timing,
+                tune_timing: self.tune_timing,
+                speed_servo: self.speed_servo,
             },
             optimizer,
             evals: self.evals,
