@@ -2,7 +2,7 @@
 
     python examples/python/plot_joints.py [GAIT] [OUT.png]
 
-GAIT is a preset or a gait file (default learned:robonova); the figure shows one gait period
+GAIT is a preset or a gait file (default learned:robonova-open); the figure shows one gait period
 and a bit, every joint of the left leg and arm, as the walk commands them (after the start-up
 ramp), and is written to OUT.png (default joints.png).
 """
@@ -16,7 +16,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 import tfswalk  # noqa: E402
 
-name = sys.argv[1] if len(sys.argv) > 1 else "learned:robonova"
+name = sys.argv[1] if len(sys.argv) > 1 else "learned:robonova-open"
 out = sys.argv[2] if len(sys.argv) > 2 else "joints.png"
 
 g = tfswalk.gait.load(name)

@@ -27,10 +27,10 @@ def test_robot_load_and_its_figures():
 
 
 def test_gait_sample_equals_the_command_lines(tmp_path):
-    g = tfswalk.gait.load("learned:robonova")
+    g = tfswalk.gait.load("learned:robonova-open")
     t, q = tfswalk.gait.sample(g, duration=1.0, rate=50.0)
     out = tmp_path / "j.csv"
-    p = cli("gait", "sample", "learned:robonova", "--duration", "1", "--rate", "50", "--out", str(out))
+    p = cli("gait", "sample", "learned:robonova-open", "--duration", "1", "--rate", "50", "--out", str(out))
     assert p.returncode == 0, p.stderr
     lines = out.read_text().splitlines()
     assert lines[0].split(",")[1:] == tfswalk.gait.joints()
@@ -45,8 +45,8 @@ def test_gait_sample_equals_the_command_lines(tmp_path):
 
 def test_evaluate_equals_tfswalk_evaluate():
     ev = tfswalk.Evaluator("robonova")
-    s = ev.evaluate("learned:robonova", trials=4, seed=2)
-    c = cli_json("evaluate", "--robot", "robonova", "--gait", "learned:robonova", "--trials", "4", "--seed", "2")
+    s = ev.evaluate("learned:robonova-open", trials=4, seed=2)
+    c = cli_json("evaluate", "--robot", "robonova", "--gait", "learned:robonova-open", "--trials", "4", "--seed", "2")
     stats = c.get("stats", c)
     assert s["x_mean"] == stats["x_mean"] and s["falls"] == stats["falls"]
     assert s["fitness_mean"] == stats["fitness_mean"]
@@ -93,7 +93,7 @@ def test_optimizer_state_round_trips_and_continues_bit_for_bit():
 def test_statistics_per_run():
     robot = tfswalk.Robot.load("robonova")
     ev = tfswalk.Evaluator(robot, runs=2)
-    x = np.vstack([tfswalk.gait.load("learned:robonova").to_vector(), random_points(robot, "am", 1)])
+    x = np.vstack([tfswalk.gait.load("learned:robonova-open").to_vector(), random_points(robot, "am", 1)])
     f, st = ev.evaluate_batch(x, "am", seed=1, first_index=0, knee="smooth", statistics=True)
     assert st["x"].shape == (2, 2) and st["fell"].shape == (2, 2)
     assert (f == ev.evaluate_batch(x, "am", 1, 0, knee="smooth")).all()
@@ -104,7 +104,7 @@ def test_statistics_per_run():
 def test_the_gil_is_released_while_walks_run():
     robot = tfswalk.Robot.load("robonova")
     ev = tfswalk.Evaluator(robot, runs=3, threads=1)
-    x = np.tile(tfswalk.gait.load("learned:robonova").to_vector(), (8, 1))
+    x = np.tile(tfswalk.gait.load("learned:robonova-open").to_vector(), (8, 1))
     count = [0]
     stop = threading.Event()
 
@@ -143,7 +143,7 @@ def test_bad_batches_raise_value_errors(x, message):
 def test_bad_input_raises_the_command_lines_messages(tmp_path):
     with pytest.raises(ValueError, match="unknown robot 'nosuch'"):
         tfswalk.Robot.load("nosuch")
-    p = cli("evaluate", "--robot", "nosuch", "--gait", "learned:robonova")
+    p = cli("evaluate", "--robot", "nosuch", "--gait", "learned:robonova-open")
     assert p.returncode != 0 and "unknown robot 'nosuch'" in p.stderr
     with pytest.raises(ValueError, match="unknown walking model 'zz'"):
         tfswalk.Evaluator("robonova").evaluate_batch(np.zeros((1, 9)), "zz")
@@ -180,11 +180,11 @@ def test_a_python_exception_in_evaluate_comes_back_as_itself(tmp_path):
 
 
 def test_replay_writes_a_page(tmp_path):
-    r = tfswalk.replay("learned:robonova", tmp_path / "w.html", seconds=2.0)
+    r = tfswalk.replay("learned:robonova-open", tmp_path / "w.html", seconds=2.0)
     assert (tmp_path / "w.html").stat().st_size > 10_000
     assert r["lanes"][0]["gait"] and not r["lanes"][0]["fell"]
     with pytest.raises(ValueError, match="must end in .html, .gif or .mp4"):
-        tfswalk.replay("learned:robonova", tmp_path / "w.txt")
+        tfswalk.replay("learned:robonova-open", tmp_path / "w.txt")
 
 
 def test_a_course_from_python_equals_the_command_lines():

@@ -30,7 +30,7 @@ def test_optuna_drives_evaluate_batch(tmp_path):
 
 
 def test_the_joint_plot(tmp_path):
-    run("plot_joints.py", "learned:robonova", tmp_path / "j.png", cwd=tmp_path)
+    run("plot_joints.py", "learned:robonova-open", tmp_path / "j.png", cwd=tmp_path)
     assert (tmp_path / "j.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 

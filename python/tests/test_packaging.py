@@ -15,7 +15,7 @@ assert mujoco.__version__ == "3.5.0", mujoco.__version__
 m = mujoco.MjModel.from_xml_string("<mujoco><worldbody><geom size='1'/></worldbody></mujoco>")
 d = mujoco.MjData(m)
 mujoco.mj_step(m, d)
-s = tfswalk.Evaluator("robonova", runs=1).evaluate("learned:robonova", trials=2)
+s = tfswalk.Evaluator("robonova", runs=1).evaluate("learned:robonova-open", trials=2)
 assert s["falls"] == 0 and s["x_mean"] > 1.0, s
 maps = open("/proc/self/maps").read()
 ours = [l.split()[-1] for l in maps.splitlines() if "libmujoco" in l and "3.17.0" in l]

@@ -87,11 +87,16 @@ pub const PRESETS: &[Preset] = &[
 /// The best walk this project found for each robot, shipped as `learned:<robot>` presets: gait
 /// files (with the command, seed and commit that produced them in `provenance`) kept next to the
 /// robot under `robots/<robot>/learned.json`; a walk they replaced keeps a name of its own
-/// (`learned:t1-open` and `learned:k1-open`, the open-loop walks before the closed-loop ones).
+/// (`learned:robonova-open`, `learned:t1-open` and `learned:k1-open`, the open-loop walks before
+/// the closed-loop ones).
 pub const LEARNED: &[(&str, &str)] = &[
     (
         "learned:robonova",
         include_str!("../../../robots/robonova/learned.json"),
+    ),
+    (
+        "learned:robonova-open",
+        include_str!("../../../robots/robonova/learned-open.json"),
     ),
     (
         "learned:nao",

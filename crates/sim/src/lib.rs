@@ -19,7 +19,7 @@
 //! use std::sync::Arc;
 //! // Three noisy 20 s trials of the learned Robonova-I walk, on every core.
 //! let robot = Arc::new(sim::Robot::load("robonova").unwrap());
-//! let walk = gait::preset("learned:robonova").unwrap().gait();
+//! let walk = gait::preset("learned:robonova-open").unwrap().gait();
 //! let ev = sim::Evaluator::new(robot, sim::ExperimentConfig::default(), 0);
 //! let trials = ev.trials(&walk, 3, 1, 0);
 //! assert!(trials.iter().all(|(r, _)| !r.fell && r.x > 5.0));

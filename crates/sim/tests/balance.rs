@@ -39,7 +39,7 @@ fn run(robot: &Robot, gait: &gait::Gait, push: bool) -> (Vec<Vec<f64>>, Vec<f64>
 #[test]
 fn a_push_from_behind_raises_the_ankle_targets_with_feedback_only() {
     let robot = Robot::load("robonova").unwrap();
-    let open = gait::preset("learned:robonova").unwrap().gait();
+    let open = gait::preset("learned:robonova-open").unwrap().gait();
     let mut closed = open;
     closed.balance = Some(gait::Balance {
         ankle_pitch: [1.0, 0.0],

@@ -9,7 +9,7 @@ use std::sync::Arc;
 #[test]
 fn a_filmed_trial_is_the_unfilmed_trial() {
     let robot = Arc::new(Robot::load("robonova").unwrap());
-    let walk = gait::preset("learned:robonova").unwrap().gait();
+    let walk = gait::preset("learned:robonova-open").unwrap().gait();
     let cfg = ExperimentConfig {
         walk_s: 2.0,
         ..ExperimentConfig::default()

@@ -28,7 +28,7 @@ fn late_speed(robot: &Robot, gait: &gait::Gait) -> f64 {
 #[test]
 fn a_commanded_speed_below_the_walks_own_is_kept() {
     let robot = Robot::load("robonova").unwrap();
-    let open = gait::preset("learned:robonova").unwrap().gait();
+    let open = gait::preset("learned:robonova-open").unwrap().gait();
     let own = late_speed(&robot, &open);
     let mut servo = open;
     let speed = 0.75 * own;

@@ -118,7 +118,7 @@ fn the_soles_from_the_perceived_pose_are_the_simulations() {
 #[test]
 fn a_push_from_behind_advances_the_clock_and_one_from_the_front_holds_it_back() {
     let r = Robot::load("robonova").unwrap();
-    let g = with_timing("learned:robonova", 1.0);
+    let g = with_timing("learned:robonova-open", 1.0);
     // The corrections of the four touchdowns from the push on.
     let after = |push: Option<(f64, f64)>| {
         let (_, sensed, fell) = run(&r, &g, 2.5, push);
@@ -140,10 +140,10 @@ fn a_push_from_behind_advances_the_clock_and_one_from_the_front_holds_it_back() 
 #[test]
 fn gain_zero_plays_the_walk_bit_for_bit() {
     let r = Robot::load("robonova").unwrap();
-    let open = gait::preset("learned:robonova").unwrap().gait();
+    let open = gait::preset("learned:robonova-open").unwrap().gait();
     let (a, _, _) = run(&r, &open, 2.0, None);
-    let (b, _, _) = run(&r, &with_timing("learned:robonova", 0.0), 2.0, None);
+    let (b, _, _) = run(&r, &with_timing("learned:robonova-open", 0.0), 2.0, None);
     assert_eq!(a, b);
-    let (c, _, _) = run(&r, &with_timing("learned:robonova", 1.0), 2.0, None);
+    let (c, _, _) = run(&r, &with_timing("learned:robonova-open", 1.0), 2.0, None);
     assert_ne!(a, c);
 }

@@ -385,7 +385,7 @@ impl Default for EvaluateConfig {
     fn default() -> Self {
         EvaluateConfig {
             robot: "robonova".into(),
-            gait: "learned:robonova".into(),
+            gait: "learned:robonova-open".into(),
             trials: 50,
             seed: 1,
             threads: 0,

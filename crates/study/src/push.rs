@@ -46,7 +46,7 @@ impl Default for PushConfig {
     fn default() -> Self {
         PushConfig {
             robot: "robonova".into(),
-            gait: "learned:robonova".into(),
+            gait: "learned:robonova-open".into(),
             trials: 10,
             seed: 1,
             threads: 0,

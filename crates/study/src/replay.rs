@@ -69,7 +69,7 @@ impl Default for ReplayConfig {
     fn default() -> Self {
         ReplayConfig {
             robot: "robonova".into(),
-            gaits: vec!["learned:robonova".into()],
+            gaits: vec!["learned:robonova-open".into()],
             seed: 1,
             trial: 0,
             seconds: None,

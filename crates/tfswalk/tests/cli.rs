@@ -38,7 +38,7 @@ fn gait_show_and_sample_write_the_promised_csv() {
     let out = ok(&["gait", "show", "paper:robonova-cm-pso"]);
     assert!(out.contains("CM") && out.contains("tau") && out.contains("bounds check (table1): ok"));
     assert!(out.contains("ramp:   3 steps"), "{out}");
-    let learned = ok(&["gait", "show", "learned:robonova"]);
+    let learned = ok(&["gait", "show", "learned:robonova-open"]);
     assert!(learned.contains("ramp:   6 steps"), "{learned}");
     let dir = tmp("sample");
     std::fs::create_dir_all(&dir).unwrap();
@@ -401,7 +401,7 @@ fn xm_starts_from_a_smaller_models_walk_and_writes_its_extra_terms() {
         "xm",
         &dir,
         "12",
-        &["--init", "learned:robonova", "--sigma0", "0.02"],
+        &["--init", "learned:robonova-open", "--sigma0", "0.02"],
     );
     let best = summary["best_gait_file"].as_str().unwrap();
     let g = read_json(Path::new(best));
@@ -513,7 +513,7 @@ fn learned_robonova_walks_at_full_amplitude_and_at_60_percent_under_randomizatio
             "--robot",
             "robonova",
             "--gait",
-            "learned:robonova",
+            "learned:robonova-open",
             "--trials",
             "10",
             "--json",
@@ -773,7 +773,7 @@ fn evaluate_under_randomization_lists_each_trials_draw() {
         let mut args = vec![
             "evaluate",
             "--gait",
-            "learned:robonova",
+            "learned:robonova-open",
             "--trials",
             "3",
             "--out",
@@ -815,7 +815,7 @@ fn a_protocol_file_sets_the_experiment_and_a_bad_one_names_its_field() {
     let out = ok(&[
         "evaluate",
         "--gait",
-        "learned:robonova",
+        "learned:robonova-open",
         "--trials",
         "3",
         "--protocol",
@@ -852,7 +852,7 @@ fn a_protocol_file_sets_the_experiment_and_a_bad_one_names_its_field() {
         &[
             "evaluate",
             "--gait",
-            "learned:robonova",
+            "learned:robonova-open",
             "--protocol",
             bad.to_str().unwrap(),
         ],
@@ -862,7 +862,7 @@ fn a_protocol_file_sets_the_experiment_and_a_bad_one_names_its_field() {
         &[
             "evaluate",
             "--gait",
-            "learned:robonova",
+            "learned:robonova-open",
             "--protocol",
             "/no/such.toml",
         ],
@@ -1077,18 +1077,18 @@ fn extreme_values_are_clear_errors_not_wrong_answers_panics_or_hangs() {
         "--duration = 1e300",
     );
     fails(
-        &["export", "learned:robonova", "--rate", "1e300"],
+        &["export", "learned:robonova-open", "--rate", "1e300"],
         "--rate = 1e300",
     );
     fails(
-        &["export", "learned:robonova", "--seconds", "1e20"],
+        &["export", "learned:robonova-open", "--seconds", "1e20"],
         "--seconds = 1e20",
     );
     fails(
         &[
             "evaluate",
             "--gait",
-            "learned:robonova",
+            "learned:robonova-open",
             "--threads",
             "100000",
         ],
@@ -1140,7 +1140,7 @@ fn extreme_values_are_clear_errors_not_wrong_answers_panics_or_hangs() {
             &[
                 "evaluate",
                 "--gait",
-                "learned:robonova",
+                "learned:robonova-open",
                 "--protocol",
                 f.to_str().unwrap(),
             ],
@@ -1207,7 +1207,7 @@ fn a_walk_outside_the_robots_search_space_is_played_with_a_warning_naming_it() {
     std::fs::create_dir_all(&dir).unwrap();
     let mut g = json(&read(Path::new(concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/../../robots/robonova/learned.json"
+        "/../../robots/robonova/learned-open.json"
     ))));
     g["parameters"]["A"] = 5.0.into();
     // A file naming its space is refused outright on load; without one it plays, with a warning.
@@ -1334,7 +1334,7 @@ fn push_brackets_the_largest_push_survived_from_each_side() {
         "--robot",
         "robonova",
         "--gait",
-        "learned:robonova",
+        "learned:robonova-open",
         "--trials",
         "2",
         "--steps",
@@ -1354,7 +1354,7 @@ fn push_brackets_the_largest_push_survived_from_each_side() {
         );
         assert!(lo > 0.0 && hi > lo && hi <= 2.0 * lo + 1e-9, "{p}");
     }
-    let e = tfswalk(&["push", "--gait", "learned:robonova", "--duration", "0"]);
+    let e = tfswalk(&["push", "--gait", "learned:robonova-open", "--duration", "0"]);
     assert!(!e.status.success());
     assert!(String::from_utf8_lossy(&e.stderr).contains("--duration 0: must be in (0, 10] s"));
 }
@@ -1374,7 +1374,7 @@ fn optimize_tunes_balance_gains_with_the_pattern() {
         "--algo",
         "cmaes",
         "--init",
-        "learned:robonova",
+        "learned:robonova-open",
         "--sigma0",
         "0.05",
         "--balance",
@@ -1436,7 +1436,7 @@ fn optimize_tunes_step_timing_with_the_pattern_and_carries_the_speed_servo() {
         "--algo",
         "cmaes",
         "--init",
-        "learned:robonova",
+        "learned:robonova-open",
         "--sigma0",
         "0.05",
         "--step-timing",

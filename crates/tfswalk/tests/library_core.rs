@@ -20,13 +20,17 @@ fn read(p: &Path) -> String {
 }
 
 /// `tfswalk evaluate --robot R --gait learned:R --trials 4 --seed 1 --json` before the move (the
-/// Nao's since its SimSpark calibration of 2026-12-16; the T1's and the K1's since their
-/// closed-loop walks of 2026-12-17, the open-loop ones they replaced as `learned:t1-open` and
-/// `learned:k1-open`), and
+/// Nao's since its SimSpark calibration of 2026-12-16; the Robonova-I's, the T1's and the K1's
+/// since their closed-loop walks of 2026-12-17, the open-loop ones they replaced as
+/// `learned:robonova-open`, `learned:t1-open` and `learned:k1-open`), and
 /// the Robonova-I's walk at 60 % under randomization (`--seed 2 --scale 0.6 --randomize`).
-const PINNED: [(&str, &str); 7] = [
+const PINNED: [(&str, &str); 8] = [
     (
         "robonova",
+        r#"{"trials":4,"x_mean":12.08649809106706,"x_sd":0.06346753076245287,"y_abs_mean":0.33261043768279086,"y_abs_sd":0.18112264649143575,"time_mean":20.0,"time_sd":0.0,"falls":0,"fitness_mean":13.753887653384272}"#,
+    ),
+    (
+        "robonova-open",
         r#"{"trials":4,"x_mean":8.099986173379072,"x_sd":0.02921869666016914,"y_abs_mean":0.4412337839726102,"y_abs_sd":0.29699857079410796,"time_mean":20.0,"time_sd":0.0,"falls":0,"fitness_mean":9.65875238940646}"#,
     ),
     (
@@ -63,12 +67,13 @@ fn the_learned_walks_evaluate_to_the_pinned_digits() {
                 "robonova",
                 &["--seed", "2", "--scale", "0.6", "--randomize"],
             ),
+            "robonova-open" => ("robonova", &["--seed", "1"]),
             "t1-open" => ("t1", &["--seed", "1"]),
             "k1-open" => ("k1", &["--seed", "1"]),
             r => (r, &["--seed", "1"]),
         };
         let gait = if name == "robonova-60" {
-            "learned:robonova".to_string()
+            "learned:robonova-open".to_string()
         } else {
             format!("learned:{name}")
         };
@@ -227,7 +232,7 @@ fn pso_evaluates_a_start_walk_first() {
         "--report-trials",
         "0",
         "--init",
-        "learned:robonova",
+        "learned:robonova-open",
         "--knee",
         "smooth",
         "--ramp-steps",
@@ -237,7 +242,7 @@ fn pso_evaluates_a_start_walk_first() {
     ]);
     let best: serde_json::Value = serde_json::from_str(&read(&run.join("best_gait.json"))).unwrap();
     let learned: serde_json::Value = serde_json::from_str(&read(
-        &Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/robonova/learned.json"),
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/robonova/learned-open.json"),
     ))
     .unwrap();
     // One generation of 19 random particles beside it finds no walk as good as the learned one:
@@ -247,7 +252,7 @@ fn pso_evaluates_a_start_walk_first() {
         best["provenance"]["command"]
             .as_str()
             .unwrap()
-            .contains("--init learned:robonova")
+            .contains("--init learned:robonova-open")
     );
 }
 

@@ -42,7 +42,7 @@ fn a_replay_holds_every_frame_and_ends_where_the_evaluator_does() {
     let h = html.to_str().unwrap();
     let out = ok(&[
         "replay",
-        "learned:robonova",
+        "learned:robonova-open",
         "--protocol",
         p,
         "--seed",
@@ -75,7 +75,7 @@ fn a_replay_holds_every_frame_and_ends_where_the_evaluator_does() {
     ok(&[
         "evaluate",
         "--gait",
-        "learned:robonova",
+        "learned:robonova-open",
         "--protocol",
         p,
         "--seed",
@@ -164,7 +164,7 @@ fn bad_replays_get_clear_errors() {
     fails(
         &[
             "replay",
-            "learned:robonova",
+            "learned:robonova-open",
             "--robot",
             "wall-e",
             "--out",
@@ -178,19 +178,19 @@ fn bad_replays_get_clear_errors() {
         "neither a file nor a preset",
     );
     fails(
-        &["replay", "learned:robonova", "--fps", "1000", "--out", o],
+        &["replay", "learned:robonova-open", "--fps", "1000", "--out", o],
         "--fps = 1000.0",
     );
     fails(
-        &["replay", "learned:robonova", "--seconds", "nan", "--out", o],
+        &["replay", "learned:robonova-open", "--seconds", "nan", "--out", o],
         "--seconds = NaN",
     );
     fails(
-        &["replay", "learned:robonova", "--out", "/no/such/dir/w.html"],
+        &["replay", "learned:robonova-open", "--out", "/no/such/dir/w.html"],
         "/no/such/dir/w.html",
     );
     fails(
-        &["replay", "learned:robonova", "--out", dir.to_str().unwrap()],
+        &["replay", "learned:robonova-open", "--out", dir.to_str().unwrap()],
         "is a directory",
     );
     assert!(!out.exists());
@@ -200,7 +200,7 @@ fn bad_replays_get_clear_errors() {
     fails(
         &[
             "replay",
-            "learned:robonova",
+            "learned:robonova-open",
             "--protocol",
             strict.to_str().unwrap(),
             "--out",
@@ -302,7 +302,7 @@ fn a_real_browser_draws_the_robot() {
     let html = dir.join("walk.html");
     ok(&[
         "replay",
-        "learned:robonova",
+        "learned:robonova-open",
         "--seconds",
         "2",
         "--out",
@@ -369,7 +369,7 @@ fn a_gif_has_one_frame_per_film_frame_and_the_asked_size() {
     let gif = dir.join("walk.gif");
     let out = ok(&[
         "replay",
-        "learned:robonova",
+        "learned:robonova-open",
         "--gait",
         "paper:robonova-am-pso",
         "--seconds",
@@ -403,7 +403,7 @@ fn a_gif_has_one_frame_per_film_frame_and_the_asked_size() {
     // Bad sizes and an MP4 without ffmpeg are refused with the reason.
     let r = tfswalk(&[
         "replay",
-        "learned:robonova",
+        "learned:robonova-open",
         "--width",
         "15",
         "--out",
@@ -414,7 +414,7 @@ fn a_gif_has_one_frame_per_film_frame_and_the_asked_size() {
     let mp4 = dir.join("walk.mp4");
     let r = tfswalk(&[
         "replay",
-        "learned:robonova",
+        "learned:robonova-open",
         "--seconds",
         "0.5",
         "--width",

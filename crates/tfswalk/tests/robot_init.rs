@@ -321,7 +321,7 @@ fn robots_without_ankle_rolls_or_arms_get_those_joints_absent() {
         "--robot",
         out.to_str().unwrap(),
         "--gait",
-        "learned:robonova",
+        "learned:robonova-open",
         "--trials",
         "2",
         "--json",

@@ -21,7 +21,7 @@ pub enum Format {
 /// `tfswalk export` flags.
 #[derive(Args)]
 pub struct ExportArgs {
-    /// A gait file or preset (e.g. learned:robonova).
+    /// A gait file or preset (e.g. learned:robonova-open).
     pub gait: String,
     /// Output format.
     #[arg(long, value_enum, default_value = "csv")]

@@ -11,7 +11,7 @@ pub struct PushArgs {
     /// A bundled robot (robonova, nao, t1, k1) or a robot description .toml.
     #[arg(long, default_value = "robonova")]
     robot: String,
-    /// A gait file or preset (e.g. learned:robonova; a gait file with "balance" plays its
+    /// A gait file or preset (e.g. learned:robonova-open; a gait file with "balance" plays its
     /// feedback).
     #[arg(long)]
     gait: String,

@@ -12,7 +12,7 @@ use study::replay::{write_replay, write_video};
 /// `tfswalk replay` flags.
 #[derive(Args)]
 pub struct ReplayArgs {
-    /// The walk to watch: a gait file or preset (e.g. learned:robonova). More with --gait.
+    /// The walk to watch: a gait file or preset (e.g. learned:robonova-open). More with --gait.
     pub gait: Option<String>,
     /// More walks, each in its own lane beside the first (e.g. --gait paper:nao-cm-pso
     /// --gait learned:nao).
