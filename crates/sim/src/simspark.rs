@@ -355,6 +355,10 @@ pub enum ReplayMode {
     Loop,
     /// The log's velocities, open loop (the bare motor).
     Open,
+    /// As [`ReplayMode::Loop`], with the joints the log leaves undriven (v = 0, no target: the
+    /// Nao's hip yaw-pitch and arms in the walk logs) held by the same loop at their angle of the
+    /// start row, as our evaluator holds the joints a walk does not move.
+    Hold,
 }
 
 impl ReplayMode {
@@ -363,6 +367,7 @@ impl ReplayMode {
         match self {
             ReplayMode::Loop => "loop",
             ReplayMode::Open => "open",
+            ReplayMode::Hold => "hold",
         }
     }
 }
@@ -599,6 +604,7 @@ pub fn replay(
         }
     };
     let mut samples = vec![sample(&data)];
+    let held = samples[0].q;
     let delay = robot.spec.command_delay as usize;
     // Commands in flight: the ones the log sent in the cycles before the start.
     let mut queue: VecDeque<[f64; 22]> = (0..delay)
@@ -612,9 +618,13 @@ pub fn replay(
         let now = samples.last().expect("a sample").q;
         let command: [f64; 22] = match mode {
             ReplayMode::Open => row.v,
-            ReplayMode::Loop => std::array::from_fn(|j| match row.target[j] {
-                Some(t) => (gain * (t - now[j])).clamp(-max_speed, max_speed),
-                None => 0.0,
+            ReplayMode::Loop | ReplayMode::Hold => std::array::from_fn(|j| {
+                let target = match (row.target[j], mode) {
+                    (Some(t), _) => t,
+                    (None, ReplayMode::Hold) => held[j],
+                    (None, _) => return 0.0,
+                };
+                (gain * (target - now[j])).clamp(-max_speed, max_speed)
             }),
         };
         queue.push_back(command);

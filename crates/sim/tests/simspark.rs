@@ -48,6 +48,31 @@ fn airborne_steps_match_simspark_within_two_hundredths_of_a_radian() {
 }
 
 #[test]
+fn the_replayed_smooth_knee_walk_stays_up_its_twenty_seconds_with_the_undriven_joints_held() {
+    // SimSpark's smooth-knee CM walk (K = 12) walked 20 s there; replayed with our loop on its
+    // targets and the joints it leaves at v = 0 held by the loop, ours walks it too, along
+    // SimSpark's path; with those joints at v = 0 (`loop`) our motors yield under load and it
+    // falls. The printed-knee walk falls in both, as in SimSpark.
+    let nao = Robot::load("nao").unwrap();
+    let smooth = log("walk_cm_smooth_K12.csv");
+    let r = replay(&nao, &smooth, ReplayMode::Hold, None).unwrap();
+    let c = compare(&smooth, &r);
+    assert!(c.fell_at.is_none(), "fell at {:?}", c.fell_at);
+    assert!(r.samples.len() as f64 * 0.02 > 19.0);
+    assert!(c.path_rms < 1.0, "path RMS {} m", c.path_rms);
+    assert!(c.height_rms < 0.03, "height RMS {} m", c.height_rms);
+    assert!(c.joint_rms < 0.05, "joint RMS {}", c.joint_rms);
+    let c = compare(&smooth, &replay(&nao, &smooth, ReplayMode::Loop, None).unwrap());
+    assert!(c.fell_at.is_some());
+    let printed = log("walk_cm_paper_K25.csv");
+    for mode in [ReplayMode::Loop, ReplayMode::Hold] {
+        let c = compare(&printed, &replay(&nao, &printed, mode, None).unwrap());
+        let t = c.fell_at.expect("the printed knee falls");
+        assert!(t < 3.0, "{mode:?}: fell at {t} s");
+    }
+}
+
+#[test]
 fn the_command_delay_is_the_measured_one_cycle() {
     // The logged velocities, played open loop: with one cycle of delay the knee follows SimSpark's;
     // without it, every move comes a cycle early.

@@ -114,9 +114,10 @@ pub enum RobotCmd {
     Check(CheckArgs),
     /// Replay the real SimSpark's per-cycle logs (data/simspark/: step responses standing and
     /// airborne, walks) on a robot and compare: joint-angle RMS error, the step responses'
-    /// overshoot and settling, the walk's torso path and height, falls. Each log is played twice:
-    /// `loop` (the robot's velocity loop on the logged targets, with its command delay) and `open`
-    /// (the logged velocities as sent).
+    /// overshoot and settling, the walk's torso path and height, falls. Each log is played three
+    /// times: `loop` (the robot's velocity loop on the logged targets, with its command delay; the
+    /// joints the log leaves undriven at v = 0), `open` (the logged velocities as sent) and `hold`
+    /// (as `loop`, the undriven joints held at their start angle by the loop, as a walk plays them).
     Calibrate(CalibrateArgs),
 }
 
@@ -208,7 +209,7 @@ fn calibrate(a: CalibrateArgs) -> Result<()> {
         let c = study::calibrate::calibrate_log(
             &robot,
             &f,
-            &[ReplayMode::Loop, ReplayMode::Open],
+            &[ReplayMode::Loop, ReplayMode::Open, ReplayMode::Hold],
             a.gain,
         )?;
         if let Some(dir) = &a.plots {
