@@ -62,7 +62,10 @@ fn the_replayed_smooth_knee_walk_stays_up_its_twenty_seconds_with_the_undriven_j
     assert!(c.path_rms < 1.0, "path RMS {} m", c.path_rms);
     assert!(c.height_rms < 0.03, "height RMS {} m", c.height_rms);
     assert!(c.joint_rms < 0.05, "joint RMS {}", c.joint_rms);
-    let c = compare(&smooth, &replay(&nao, &smooth, ReplayMode::Loop, None).unwrap());
+    let c = compare(
+        &smooth,
+        &replay(&nao, &smooth, ReplayMode::Loop, None).unwrap(),
+    );
     assert!(c.fell_at.is_some());
     let printed = log("walk_cm_paper_K25.csv");
     for mode in [ReplayMode::Loop, ReplayMode::Hold] {

@@ -178,19 +178,43 @@ fn bad_replays_get_clear_errors() {
         "neither a file nor a preset",
     );
     fails(
-        &["replay", "learned:robonova-open", "--fps", "1000", "--out", o],
+        &[
+            "replay",
+            "learned:robonova-open",
+            "--fps",
+            "1000",
+            "--out",
+            o,
+        ],
         "--fps = 1000.0",
     );
     fails(
-        &["replay", "learned:robonova-open", "--seconds", "nan", "--out", o],
+        &[
+            "replay",
+            "learned:robonova-open",
+            "--seconds",
+            "nan",
+            "--out",
+            o,
+        ],
         "--seconds = NaN",
     );
     fails(
-        &["replay", "learned:robonova-open", "--out", "/no/such/dir/w.html"],
+        &[
+            "replay",
+            "learned:robonova-open",
+            "--out",
+            "/no/such/dir/w.html",
+        ],
         "/no/such/dir/w.html",
     );
     fails(
-        &["replay", "learned:robonova-open", "--out", dir.to_str().unwrap()],
+        &[
+            "replay",
+            "learned:robonova-open",
+            "--out",
+            dir.to_str().unwrap(),
+        ],
         "is a directory",
     );
     assert!(!out.exists());
