@@ -64,6 +64,10 @@ pub struct WalkTemplate {
     /// The speed servo ([`crate::pace`]); `None`: none, the paper's.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub speed_servo: Option<crate::pace::SpeedServo>,
+    /// The optimizer tunes the speed servo's gain (in [`SPEED_GAIN_BOUNDS`]) with the pattern,
+    /// last in the search vector.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub tune_speed: bool,
 }
 
 /// One feedback gain that an optimization tunes with the pattern: its name (as gait files and
@@ -79,6 +83,9 @@ pub struct TunedGain {
 /// The box of step timing's tuned gain.
 pub const TIMING_GAIN_BOUNDS: [f64; 2] = [0.0, 1.0];
 
+/// The box of the speed servo's tuned gain (stride per m/s of error per step).
+pub const SPEED_GAIN_BOUNDS: [f64; 2] = [0.0, 2.0];
+
 impl WalkTemplate {
     /// The paper's walk of `model`: paper knee, open loop, 3-step ramp.
     pub fn paper(model: Model) -> WalkTemplate {
@@ -92,6 +99,7 @@ impl WalkTemplate {
             step_timing: None,
             tune_timing: false,
             speed_servo: None,
+            tune_speed: false,
         }
     }
 
@@ -137,7 +145,7 @@ impl WalkTemplate {
 
     /// The feedback gains the search vector carries after the model's parameters, in order: the
     /// balance gains ([`crate::balance::TUNED`]) with `tune_balance`, step timing's gain with
-    /// `tune_timing`.
+    /// `tune_timing`, the speed servo's with `tune_speed`.
     pub fn tuned(&self) -> Vec<TunedGain> {
         let mut out = Vec::new();
         if self.tune_balance {
@@ -157,6 +165,12 @@ impl WalkTemplate {
                 bounds: TIMING_GAIN_BOUNDS,
             });
         }
+        if self.tune_speed {
+            out.push(TunedGain {
+                name: "speed_servo.gain".into(),
+                bounds: SPEED_GAIN_BOUNDS,
+            });
+        }
         out
     }
 
@@ -166,6 +180,7 @@ impl WalkTemplate {
         &self,
         balance: Option<crate::balance::Balance>,
         timing: Option<crate::timing::StepTiming>,
+        pace: Option<crate::pace::SpeedServo>,
     ) -> Vec<f64> {
         let mut out = Vec::new();
         if self.tune_balance {
@@ -173,6 +188,9 @@ impl WalkTemplate {
         }
         if self.tune_timing {
             out.push(timing.or(self.step_timing).unwrap_or_default().gain);
+        }
+        if self.tune_speed {
+            out.push(pace.or(self.speed_servo).unwrap_or_default().gain);
         }
         out
     }
@@ -193,6 +211,14 @@ impl WalkTemplate {
             t.step_timing = Some(crate::timing::StepTiming {
                 gain: rest[0],
                 ..timing
+            });
+            rest = &rest[1..];
+        }
+        if self.tune_speed && !rest.is_empty() {
+            let servo = self.speed_servo.unwrap_or_default();
+            t.speed_servo = Some(crate::pace::SpeedServo {
+                gain: rest[0],
+                ..servo
             });
         }
         (Params::from_vector(self.model, &x[..n.min(x.len())]), t)
@@ -222,6 +248,47 @@ impl WalkTemplate {
             step_timing: file.timing,
             tune_timing: false,
             speed_servo: file.pace,
+            tune_speed: false,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_tuned_gains_follow_the_models_parameters_in_order() {
+        let mut t = WalkTemplate::paper(Model::Am);
+        t.tune_balance = true;
+        t.tune_timing = true;
+        t.tune_speed = true;
+        t.step_timing = Some(crate::StepTiming {
+            gain: 0.1,
+            limit: 0.05,
+            clearance: 0.0,
+        });
+        t.speed_servo = Some(crate::SpeedServo {
+            speed: 0.4,
+            gain: 0.2,
+            ..Default::default()
+        });
+        let names: Vec<String> = t.tuned().into_iter().map(|g| g.name).collect();
+        assert_eq!(names.len(), 10);
+        assert_eq!(names[0], "balance.ankle_pitch.kp");
+        assert_eq!(names[8..], ["step_timing.gain", "speed_servo.gain"]);
+        assert_eq!(t.tuned_values(None, None, None)[8..], [0.1, 0.2]);
+        let n = Model::Am.params().len();
+        let mut x = vec![0.3; n];
+        x.extend((0..8).map(|i| i as f64 / 100.0));
+        x.extend([0.7, 1.5]);
+        let (_, got) = t.split(&x);
+        assert_eq!(got.balance.unwrap().hip_roll, [0.06, 0.07]);
+        assert_eq!(got.step_timing.unwrap().gain, 0.7);
+        assert_eq!(got.step_timing.unwrap().limit, 0.05);
+        assert_eq!(got.speed_servo.unwrap().gain, 1.5);
+        assert_eq!(got.speed_servo.unwrap().speed, 0.4);
+        // Without tuning the search vector is the model's parameters alone.
+        assert!(WalkTemplate::paper(Model::Am).tuned().is_empty());
     }
 }

@@ -289,6 +289,9 @@ impl OptimizeConfig {
             let json = serde_json::to_string(p).expect("plain data");
             s += &format!(" --speed-servo '{json}'");
         }
+        if w.tune_speed {
+            s += " --tune-speed";
+        }
         s += &self.protocol.flags();
         if let Some(t) = &self.transfer {
             s += &format!(" --transfer-scale {}", t.scale);

@@ -1422,7 +1422,7 @@ fn optimize_tunes_balance_gains_with_the_pattern() {
 }
 
 #[test]
-fn optimize_tunes_step_timing_with_the_pattern_and_carries_the_speed_servo() {
+fn optimize_tunes_step_timing_and_the_speed_servo_with_the_pattern() {
     let dir = tmp("tune-timing");
     let d = dir.to_str().unwrap();
     ok(&[
@@ -1444,6 +1444,7 @@ fn optimize_tunes_step_timing_with_the_pattern_and_carries_the_speed_servo() {
         "--tune-timing",
         "--speed-servo",
         r#"{"speed":0.3,"gain":0.5}"#,
+        "--tune-speed",
         "--evals",
         "12",
         "--runs",
@@ -1457,7 +1458,10 @@ fn optimize_tunes_step_timing_with_the_pattern_and_carries_the_speed_servo() {
     ]);
     let history = std::fs::read_to_string(dir.join("history.csv")).unwrap();
     let header = history.lines().next().unwrap();
-    assert!(header.ends_with(",Dm,step_timing.gain"), "{header}");
+    assert!(
+        header.ends_with(",Dm,step_timing.gain,speed_servo.gain"),
+        "{header}"
+    );
     let best: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("best_gait.json")).unwrap())
             .unwrap();
@@ -1466,9 +1470,13 @@ fn optimize_tunes_step_timing_with_the_pattern_and_carries_the_speed_servo() {
     // The tuned gain, the limit kept.
     assert_eq!(best["step_timing"]["limit"], 0.05);
     assert_eq!(best["speed_servo"]["speed"], 0.3);
+    let k = best["speed_servo"]["gain"].as_f64().unwrap();
+    assert!((0.0..=2.0).contains(&k), "{k}");
     let cmd = best["provenance"]["command"].as_str().unwrap();
     assert!(
-        cmd.contains(" --tune-timing") && cmd.contains(" --speed-servo '{"),
+        cmd.contains(" --tune-timing")
+            && cmd.contains(" --speed-servo '{")
+            && cmd.contains(" --tune-speed"),
         "{cmd}"
     );
     ok(&[

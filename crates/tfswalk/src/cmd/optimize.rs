@@ -53,7 +53,7 @@ fn parse_servo(s: &str) -> Result<gait::SpeedServo, String> {
 }
 
 /// Flags that describe the run and so cannot be combined with `--config FILE`.
-const RUN_FLAGS: [&str; 34] = [
+const RUN_FLAGS: [&str; 35] = [
     "robot",
     "space",
     "model",
@@ -69,6 +69,7 @@ const RUN_FLAGS: [&str; 34] = [
     "step_timing",
     "tune_timing",
     "speed_servo",
+    "tune_speed",
     "ramp_steps",
     "report_trials",
     "sigma0",
@@ -185,6 +186,11 @@ pub struct OptimizeArgs {
     /// as "speed_servo".
     #[arg(long, value_name = "JSON", value_parser = parse_servo)]
     pub speed_servo: Option<gait::SpeedServo>,
+    /// Tune the speed servo's gain (in [0, 2] stride per m/s) with the pattern, last in the search
+    /// vector, starting from --init's walk's or --speed-servo's (its speed and stride range kept;
+    /// without --speed-servo the servo is commanded 1 m/s).
+    #[arg(long)]
+    pub tune_speed: bool,
     /// Start-up ramp of every walk evaluated: the steps (half-periods) over which the amplitudes
     /// rise from 0 after settling. The paper's is 3; a longer one (this project's option) eases a
     /// fast walk's first steps from standing. The walks written carry it as "startup".
@@ -334,6 +340,7 @@ impl OptimizeArgs {
                 step_timing: self.step_timing,
                 tune_timing: self.tune_timing,
                 speed_servo: self.speed_servo,
+                tune_speed: self.tune_speed,
             },
             optimizer,
             evals: self.evals,
