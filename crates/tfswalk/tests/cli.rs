@@ -1472,6 +1472,11 @@ fn optimize_tunes_step_timing_and_the_speed_servo_with_the_pattern() {
     assert_eq!(best["speed_servo"]["speed"], 0.3);
     let k = best["speed_servo"]["gain"].as_f64().unwrap();
     assert!((0.0..=2.0).contains(&k), "{k}");
+    let shown = ok(&["gait", "show", &format!("{d}/best_gait.json")]);
+    assert!(
+        shown.contains("timing: step timing, gain") && shown.contains("servo:  speed 0.3 m/s"),
+        "{shown}"
+    );
     let cmd = best["provenance"]["command"].as_str().unwrap();
     assert!(
         cmd.contains(" --tune-timing")

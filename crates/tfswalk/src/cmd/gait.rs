@@ -69,6 +69,31 @@ fn show(arg: &str) -> Result<()> {
         Some(h) => println!("steer:  heading hold, gain {} (closed loop)", h.gain),
         None => println!("steer:  none (open loop, as the paper)"),
     }
+    if let Some(b) = &file.balance {
+        let g = |[kp, kd]: [f64; 2]| format!("kp {kp:.3} kd {kd:.3}");
+        println!(
+            "balance: ankle pitch {}, hip pitch {}, ankle roll {}, hip roll {}, limit {} rad",
+            g(b.ankle_pitch),
+            g(b.hip_pitch),
+            g(b.ankle_roll),
+            g(b.hip_roll),
+            b.saturation()
+        );
+    }
+    if let Some(t) = &file.timing {
+        println!(
+            "timing: step timing, gain {:.3}, limit {} of a period, clearance {} m",
+            t.gain,
+            t.saturation(),
+            t.lift()
+        );
+    }
+    if let Some(p) = &file.pace {
+        println!(
+            "servo:  speed {} m/s, gain {}, stride in [{}, {}]",
+            p.speed, p.gain, p.min, p.max
+        );
+    }
     println!(
         "ramp:   {} steps ({:.3} s){}",
         file.ramp_steps,
