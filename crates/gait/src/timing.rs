@@ -19,9 +19,10 @@
 //!
 //! Δτ = clamp(gain·e, −limit, limit)·T
 //!
-//! spread evenly over the next half period (the clock runs at 1 + Δτ/(T/2), never backwards for
-//! limits below ½): `gain` 1 re-synchronises the pattern with the feet within a step, 0 is open
-//! loop; no jump in the targets.
+//! spread evenly over the next half period together with what is left of the previous one (the
+//! clock runs at 1 + Δτ/(T/2), that pace kept within 1 ± [`MAX_RATE`]: never backwards): `gain` 1
+//! re-synchronises the pattern with the feet within a step, 0 is open loop; no jump in the
+//! targets.
 //!
 //! ```
 //! use gait::timing::{StepClock, StepTiming};
@@ -50,6 +51,10 @@ pub const REFERENCE_STEPS: usize = 3;
 /// How far each later touchdown moves its foot's reference phase towards itself (fraction of
 /// the error).
 pub const REFERENCE_RATE: f64 = 0.2;
+
+/// The largest change of the clock's pace while a correction is spread (the clock runs between
+/// 0.1 and 1.9 times the walk's time).
+pub const MAX_RATE: f64 = 0.9;
 
 /// The per-touchdown correction when a file gives none (fraction of the period).
 pub const DEFAULT_LIMIT: f64 = 0.1;
@@ -239,9 +244,11 @@ impl StepClock {
         r.cos = c0 * follow.1 - s0 * follow.0;
         let limit = self.timing.saturation();
         let c = (self.timing.gain * e).clamp(-limit, limit) * self.period;
-        // The correction still to spread joins the new one, over the next half period.
+        // The correction still to spread joins the new one, over the next half period; the clock
+        // never runs slower than a tenth of its pace (nor backwards), however they add up.
         let half = self.period / 2.0;
-        let pending = self.rate * self.left.max(0.0) + c;
+        let most = MAX_RATE * half;
+        let pending = (self.rate * self.left.max(0.0) + c).clamp(-most, most);
         self.rate = pending / half;
         self.left = half;
         touchdown.correction = c;
@@ -329,6 +336,31 @@ mod tests {
             }
         }
         assert!(worst > 0.0 && worst <= 0.02 + 1e-12, "{worst}");
+    }
+
+    #[test]
+    fn the_clock_never_runs_backwards() {
+        // The largest limit, and a body that falls ever further behind: every touchdown asks for
+        // −0.4 T while the one before is still being spread.
+        let timing = StepTiming {
+            gain: 1.0,
+            limit: 0.4,
+            clearance: 0.01,
+        };
+        let mut clock = StepClock::new(timing, 1.0, 0.0);
+        let mut last = f64::NEG_INFINITY;
+        for k in 1..=3000 {
+            let t = k as f64 * 0.01;
+            let lag = if t > 5.0 { 0.45 * (t - 5.0) } else { 0.0 };
+            clock.heard(t, soles(t - lag, 0.1), 0.01);
+            assert!(
+                clock.time(t) > last,
+                "t {t}: {} after {last}",
+                clock.time(t)
+            );
+            last = clock.time(t);
+        }
+        assert!(clock.offset() < -1.0);
     }
 
     #[test]
