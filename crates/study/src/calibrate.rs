@@ -1,6 +1,7 @@
 //! Calibration of a robot against the real SimSpark's logs (`data/simspark/`): every log replayed
-//! on the robot in both modes of [`sim::simspark::replay`] (our velocity loop on the logged
-//! targets; the logged velocities open loop), compared with what SimSpark did, with a chart per log.
+//! on the robot in the modes of [`sim::simspark::replay`] (our velocity loop on the logged
+//! targets; the logged velocities open loop; the loop with the undriven joints held), compared
+//! with what SimSpark did, with a chart per log.
 
 use anyhow::{Context, Result};
 use report::plot::{Chart, Series, SeriesStyle};
@@ -40,7 +41,7 @@ pub fn log_files(paths: &[PathBuf]) -> Result<Vec<PathBuf>> {
     Ok(out)
 }
 
-/// One log's replays, both modes, and the chart comparing them.
+/// One log's replays, one per mode asked for, and the chart comparing them.
 pub struct Calibrated {
     /// The comparisons, one per mode.
     pub comparisons: Vec<Comparison>,

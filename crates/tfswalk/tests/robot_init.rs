@@ -533,11 +533,15 @@ fn robot_calibrate_replays_the_shipped_simspark_logs() {
     ]);
     let rows: serde_json::Value = serde_json::from_str(&out).unwrap();
     let rows = rows.as_array().unwrap();
-    // 14 logs (12 step responses, 2 walks), each played in both modes.
-    assert_eq!(rows.len(), 28, "{out}");
+    // 14 logs (12 step responses, 2 walks), each played in the three modes.
+    assert_eq!(rows.len(), 42, "{out}");
     for r in rows {
-        if r["kind"] == "step airborne" && r["mode"] == "loop" {
+        if r["kind"] == "step airborne" && r["mode"] != "open" {
             assert!(r["joint_rms"].as_f64().unwrap() < 0.02, "{r}");
+        }
+        // The smooth-knee walk stays up its 20 s with the undriven joints held.
+        if r["log"] == "walk_cm_smooth_K12.csv" && r["mode"] == "hold" {
+            assert!(r["fell_at"].is_null(), "{r}");
         }
     }
     assert!(plots.join("walk_cm_smooth_K12.png").is_file());
