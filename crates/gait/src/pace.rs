@@ -128,8 +128,8 @@ impl Pace {
 
     /// The servo of `gait`'s speed servo option, if it has one.
     pub fn of(gait: &Gait) -> Option<Pace> {
-        let ramp = gait.startup.ramp_steps * gait.period() / 2.0;
-        gait.pace.map(|s| Pace::new(s, gait.period(), ramp))
+        gait.pace
+            .map(|s| Pace::new(s, gait.period(), gait.ramp_seconds()))
     }
 
     /// The stride in force.

@@ -219,10 +219,15 @@ impl Gait {
         self.params.get(Param::T)
     }
 
+    /// How long the start-up amplitude ramp lasts (s): its steps of half a period each.
+    pub fn ramp_seconds(&self) -> f64 {
+        self.startup.ramp_steps * self.period() / 2.0
+    }
+
     /// The amplitude factor at time `t` after the start of walking: rises linearly from 0 at t = 0
     /// to 1 at t = ramp_steps·T/2 (1.5 periods for the paper's three steps), 1 afterwards.
     pub fn ramp(&self, t: f64) -> f64 {
-        let len = self.startup.ramp_steps * self.period() / 2.0;
+        let len = self.ramp_seconds();
         if len <= 0.0 {
             1.0
         } else {

@@ -172,8 +172,8 @@ impl StepClock {
 
     /// The clock of `gait`'s step timing option, if it has one.
     pub fn of(gait: &crate::Gait) -> Option<StepClock> {
-        let ramp = gait.startup.ramp_steps * gait.period() / 2.0;
-        gait.timing.map(|t| StepClock::new(t, gait.period(), ramp))
+        gait.timing
+            .map(|t| StepClock::new(t, gait.period(), gait.ramp_seconds()))
     }
 
     /// The pattern's time (s) at walk time `t`.

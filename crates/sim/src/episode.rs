@@ -164,8 +164,7 @@ pub fn touchdowns(
     settle: usize,
     period: f64,
 ) -> Vec<(f64, gait::timing::Touchdown)> {
-    let ramp = gait.startup.ramp_steps * gait.period() / 2.0;
-    let mut clock = gait::StepClock::new(timing, gait.period(), ramp);
+    let mut clock = gait::StepClock::new(timing, gait.period(), gait.ramp_seconds());
     let mut out = Vec::new();
     for (i, s) in sensed.iter().enumerate().skip(settle) {
         let t = (i + 1 - settle) as f64 * period;
@@ -312,11 +311,8 @@ impl Feedback {
         if let Some(c) = self.clock.as_mut() {
             c.heard(self.walked, sensed.soles, self.period);
         }
+        let tau = self.time(self.walked);
         if let Some(p) = self.pace.as_mut() {
-            let tau = self
-                .clock
-                .as_ref()
-                .map_or(self.walked, |c| c.time(self.walked));
             let yaw = gait::steer::yaw_of(sensed.quat);
             p.heard(tau, [sensed.pos[0], sensed.pos[1]], yaw);
         }

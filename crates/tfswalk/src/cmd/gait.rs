@@ -97,7 +97,7 @@ fn show(arg: &str) -> Result<()> {
     println!(
         "ramp:   {} steps ({:.3} s){}",
         file.ramp_steps,
-        file.ramp_steps * file.gait().period() / 2.0,
+        file.gait().ramp_seconds(),
         if file.ramp_steps == gait::PAPER_RAMP_STEPS {
             " (the paper's)"
         } else {

@@ -23,14 +23,11 @@ use study::{OptimizeConfig, Selection, TransferLeg};
 
 /// Parses `--balance JSON` (gains checked).
 fn parse_balance(s: &str) -> Result<gait::Balance, String> {
-    let b: gait::Balance = serde_json::from_str(s)
-        .map_err(|e| format!("'{s}': {e} (expected e.g. {{\"ankle_pitch\": [0.2, 0.05]}})"))?;
-    b.check()?;
-    Ok(b)
+    parse_json(s, r#"{"ankle_pitch": [0.2, 0.05]}"#, gait::Balance::check)
 }
 
-/// Parses a JSON option of type `T` (`--step-timing`, `--speed-servo`), checked by `check`;
-/// `example` shows the expected form.
+/// Parses a JSON option of type `T` (`--balance`, `--step-timing`, `--speed-servo`), checked by
+/// `check`; `example` shows the expected form.
 fn parse_json<T: serde::de::DeserializeOwned>(
     s: &str,
     example: &str,
@@ -182,7 +179,7 @@ pub struct OptimizeArgs {
     /// The speed servo in every walk evaluated (closed loop, this project's; see
     /// docs/feedback.md): the stride adapts at each step to keep the commanded speed. JSON with
     /// speed (m/s), gain (stride change per m/s of error per step), min and max (the stride's
-    /// range; default 0.5 and 1.5), e.g. '{"speed":0.6,"gain":0.5}'. The walks written carry it
+    /// range; default 0.5 and 1.2), e.g. '{"speed":0.6,"gain":0.5}'. The walks written carry it
     /// as "speed_servo".
     #[arg(long, value_name = "JSON", value_parser = parse_servo)]
     pub speed_servo: Option<gait::SpeedServo>,
