@@ -38,7 +38,7 @@ pub fn presets() -> Vec<&'static str> {
 /// The gait joints' names, in the column order of `Gait.targets` and `Gait.sample`.
 #[pyfunction]
 pub fn joints() -> Vec<&'static str> {
-    gait::GAIT_JOINTS.iter().map(|j| j.name()).collect()
+    gait::WALK_JOINTS.iter().map(|j| j.name()).collect()
 }
 
 /// A walk: a model, its parameter values and how it is played (knee equation, heading hold,
@@ -163,7 +163,8 @@ impl Gait {
                 "t = {t}: must be a finite time"
             )));
         }
-        Ok(self.file.gait().targets(t).to_vec().into_pyarray(py))
+        let q = self.file.gait().targets(t);
+        Ok(q[..gait::WALK_JOINTS.len()].to_vec().into_pyarray(py))
     }
 
     /// The joint targets sampled at `rate` Hz for `duration` s: (times of shape (n,), targets of
@@ -179,7 +180,8 @@ impl Gait {
         study::limits::rate("rate", rate).py()?;
         let s = self.file.gait().sample(duration, rate);
         let t: Vec<f64> = s.iter().map(|(t, _)| *t).collect();
-        let q: Vec<Vec<f64>> = s.iter().map(|(_, q)| q.to_vec()).collect();
+        let n = gait::WALK_JOINTS.len();
+        let q: Vec<Vec<f64>> = s.iter().map(|(_, q)| q[..n].to_vec()).collect();
         Ok((t.into_pyarray(py), PyArray2::from_vec2(py, &q)?))
     }
 

@@ -33,6 +33,9 @@
 //!   parallel to the torso in the coronal plane.
 //! * XM's **sway** (Ss, Sc) is added to both hip rolls with the same raw sign (not mirrored), ankle
 //!   rolls counter-rotating: both legs lean the same way and the torso moves sideways, upright.
+//! * **hip yaw** joints (optional; the commanded walk's turning) rotate the leg about +Z, not
+//!   mirrored: positive turns that leg's toes to the robot's left on both sides. The straight
+//!   walks hold them at 0.
 //! * the **right** side follows its left twin shifted by half a period: f_right(t) = f_left(t + T/2).
 //!
 //! A robot maps these onto its own joints with one sign per joint (see the `sim` crate's robot files).
@@ -67,6 +70,6 @@ pub use steer::{HeadingFilter, HeadingHold};
 pub use template::WalkTemplate;
 pub use tfs::{
     GAIT_JOINTS, Gait, GaitJoint, JointTargets, KneeVariant, NUM_GAIT_JOINTS, PAPER_RAMP_STEPS,
-    StartUp,
+    StartUp, WALK_JOINTS,
 };
 pub use timing::{StepClock, StepTiming};

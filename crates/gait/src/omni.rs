@@ -9,10 +9,25 @@
 //!   robots here drift backwards), so the stride is affine in vx: s_x = z + (1 − z)·vx/forward
 //!   for vx ≥ 0 and s_x = z − (z + b)·|vx|/backward for vx < 0, where `stride_zero` z is the
 //!   stride that steps in place and `backward_stride` b the (negated) stride of the fastest
-//!   backward command; s_x = 1 is the straight walk.
+//!   backward command; s_x = 1 is the straight walk. With `forward_speeds` (speeds measured at a
+//!   quarter, half and three quarters of the way from z to 1) the forward part follows them
+//!   instead of being affine.
 //! * **turning** s_w = ωz / turn_rate: the left leg's swing times (s_x + k_w·s_w), the right's
 //!   times (s_x − k_w·s_w) (as heading hold does, [`crate::steer`]); with s_x = 0 the legs swing
 //!   against each other and the robot turns in place.
+//!   While turning the stride that steps in place may differ (`turn_stride_zero` z_w: the
+//!   stepping stride is z + |s_w|·(z_w − z), so the full forward and backward commands keep
+//!   their strides); the T1's walks step in place with no swing and then lean back and fall
+//!   when they turn, but turn with half their swing.
+//! * **turning by hip yaw** (robots with hip yaw joints): each hip yaw gets
+//!   a·s_w·(2·g(q) − 1), g the sidestep's profile below, so the swinging leg's toes turn from −a
+//!   to +a while the standing leg's turn from +a to −a, which turns the body on its planted foot:
+//!   2a a step, ω ≈ 4a/T (`turn_yaw` a). Each hip roll and ankle roll add `yaw_roll`'s rolls per
+//!   rad of yaw, which keep the sole in place and level (a hip yaw turns the leg about the
+//!   thigh). The straight walk holds the yaws at 0 (s_w = 0). With `turn_stride_fast` (a
+//!   differential stride for turning at the straight walk's stride) turning blends from the
+//!   in-place terms to it with the stride's share u of the way from stepping in place to the
+//!   straight walk's: k_w·(1 − u) + fast·u, the yaw × (1 − u).
 //! * **sidestep** s_y = vy / lateral: each hip roll gets d = s_y·L·g(q), the ankle roll −d (the
 //!   sole stays parallel), where q is the leg's time since its knee began to lift and
 //!   g = (1 − cos 2πq/T)/2 rises from 0 to 1 while the leg swings and falls back while it stands:
@@ -29,7 +44,7 @@
 //! do not survive) — and a new command raises them again.
 
 use crate::model::Param;
-use crate::tfs::{Gait, JointTargets};
+use crate::tfs::{Gait, GaitJoint, JointTargets};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -102,6 +117,33 @@ pub struct OmniSettings {
     pub lateral_roll: f64,
     /// Differential stride at s_w = 1, k_w (fraction of the hip swing).
     pub turn_stride: f64,
+    /// The stride that steps in place while turning at the full rate (|s_w| = 1), z_w: the
+    /// stepping-in-place stride moves from `stride_zero` towards it with |s_w| (None: no change).
+    /// A walk that steps in place with little swing may need more of it to turn.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub turn_stride_zero: Option<f64>,
+    /// Forward speeds (m/s) measured a quarter, half and three quarters of the way from stepping
+    /// in place to the straight walk's stride; a forward command's stride interpolates them
+    /// (None: the stride is affine in vx). A walk learned at one stride may walk much slower at
+    /// half of it than half as fast (the T1's: 0.2 m/s at half its stride).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub forward_speeds: Option<[f64; 3]>,
+    /// The differential stride at s_w = 1 when walking at the straight walk's stride (None: the
+    /// same as stepping in place, `turn_stride`). With it, turning blends from the in-place terms
+    /// (`turn_stride`, `turn_yaw`) to this one as the stride goes from stepping in place to the
+    /// straight walk's: the same term turns a walk differently, even the other way, at speed (the
+    /// T1's hip yaw turns it the wrong way at full stride).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub turn_stride_fast: Option<f64>,
+    /// Hip yaw amplitude at s_w = 1, a (rad; 0: no yaw, the robot turns by the differential
+    /// stride alone). Only robots with hip yaw joints play it.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub turn_yaw: f64,
+    /// Hip roll and ankle roll per rad of hip yaw, `[hip, ankle]` for the left and the right leg:
+    /// what keeps each sole in place and level as its hip yaw turns (from the robot's kinematics,
+    /// `sim::Robot::yaw_roll`; 0: none).
+    #[serde(default, skip_serializing_if = "is_unset")]
+    pub yaw_roll: [[f64; 2]; 2],
     /// Largest change per second of the active command: (vx m/s², vy m/s², ωz rad/s²).
     pub accel: [f64; 3],
 }
@@ -133,12 +175,39 @@ impl OmniSettings {
         }
         for (name, v, max) in [
             ("stride_zero", self.stride_zero, 1.0),
+            (
+                "turn_stride_zero",
+                self.turn_stride_zero.unwrap_or(0.0),
+                1.0,
+            ),
+            (
+                "turn_stride_fast",
+                self.turn_stride_fast.unwrap_or(0.0),
+                2.0,
+            ),
             ("backward_stride", self.backward_stride, 2.0),
             ("lateral_roll", self.lateral_roll, 1.0),
             ("turn_stride", self.turn_stride, 2.0),
+            ("turn_yaw", self.turn_yaw, MAX_TURN_YAW),
         ] {
             if !(v.is_finite() && v.abs() <= max) {
                 return Err(format!("{name} = {v}: must be a number in [-{max}, {max}]"));
+            }
+        }
+        for (k, v) in self.forward_speeds.iter().flatten().enumerate() {
+            if !(v.is_finite() && (-100.0..=100.0).contains(v)) {
+                return Err(format!(
+                    "forward_speeds[{k}] = {v}: must be a number in [-100, 100] (m/s)"
+                ));
+            }
+        }
+        for (leg, pair) in self.yaw_roll.iter().enumerate() {
+            for (k, v) in pair.iter().enumerate() {
+                if !(v.is_finite() && v.abs() <= MAX_YAW_ROLL) {
+                    return Err(format!(
+                        "yaw_roll[{leg}][{k}] = {v}: must be a number in [-{MAX_YAW_ROLL}, {MAX_YAW_ROLL}]"
+                    ));
+                }
             }
         }
         Ok(())
@@ -166,18 +235,71 @@ impl OmniSettings {
     /// The scales (stride s_x, sidestep s_y, turning s_w) of command `c`.
     pub fn scales(&self, c: Command) -> [f64; 3] {
         let r = &self.range;
-        let z = self.stride_zero;
+        // A command the walk does not have (range 0) is always 0, so its scale is 0.
+        let per = |v: f64, range: f64| if range > 0.0 { v / range } else { 0.0 };
+        let sw = per(c.wz, r.turn);
+        let z = self.stepping_stride(sw);
         let sx = if c.vx == r.forward {
             1.0
         } else if c.vx >= 0.0 {
-            z + (1.0 - z) * c.vx / r.forward
+            z + (1.0 - z) * self.forward_fraction(c.vx)
         } else {
             z - (z + self.backward_stride) * (-c.vx) / r.backward
         };
-        // A command the walk does not have (range 0) is always 0, so its scale is 0.
-        let per = |v: f64, range: f64| if range > 0.0 { v / range } else { 0.0 };
-        [sx, per(c.vy, r.lateral), per(c.wz, r.turn)]
+        [sx, per(c.vy, r.lateral), sw]
     }
+
+    /// The stride that steps in place at turning scale `sw`.
+    pub fn stepping_stride(&self, sw: f64) -> f64 {
+        match self.turn_stride_zero {
+            Some(zw) => self.stride_zero + sw.abs() * (zw - self.stride_zero),
+            None => self.stride_zero,
+        }
+    }
+
+    /// How far stride `sx` is from stepping in place (0) to the straight walk's (1), at turning
+    /// scale `sw`; 0 for backward strides.
+    pub fn speed_share(&self, sx: f64, sw: f64) -> f64 {
+        let z = self.stepping_stride(sw);
+        if z >= 1.0 {
+            1.0
+        } else {
+            ((sx - z) / (1.0 - z)).clamp(0.0, 1.0)
+        }
+    }
+
+    /// The fraction u of the way from stepping in place (u = 0) to the straight walk's stride
+    /// (u = 1) that walks forward at `vx` (0 ≤ vx ≤ range.forward): vx/forward, or, with
+    /// `forward_speeds`, the piecewise-linear inverse of the speeds measured at u = 0, ¼, ½, ¾, 1
+    /// (made strictly increasing, so the stride is continuous in vx).
+    pub fn forward_fraction(&self, vx: f64) -> f64 {
+        let f = self.range.forward;
+        let Some(v) = self.forward_speeds else {
+            return vx / f;
+        };
+        let eps = 1e-3 * f;
+        let mut sp = [0.0, v[0], v[1], v[2], f];
+        for i in 1..4 {
+            sp[i] = sp[i].clamp(sp[i - 1] + eps, f - (4 - i) as f64 * eps);
+        }
+        let i = (0..3).find(|&i| vx <= sp[i + 1]).unwrap_or(3);
+        let w = ((vx - sp[i]) / (sp[i + 1] - sp[i])).clamp(0.0, 1.0);
+        0.25 * (i as f64 + w)
+    }
+}
+
+/// The largest hip yaw amplitude of turning (rad), either way.
+pub const MAX_TURN_YAW: f64 = 0.6;
+
+/// The largest roll per rad of hip yaw that `yaw_roll` may give.
+pub const MAX_YAW_ROLL: f64 = 5.0;
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
+}
+
+fn is_unset(v: &[[f64; 2]; 2]) -> bool {
+    v.iter().flatten().all(|c| *c == 0.0)
 }
 
 /// A straight walk and how a command changes it.
@@ -218,7 +340,15 @@ impl OmniWalk {
         let g = &self.gait;
         let mut cmd = g.targets_scaled(t, amp);
         let [sx, sy, sw] = s;
-        let kw = self.settings.turn_stride * sw;
+        // Turning blends from its in-place terms to its at-speed one (when the walk has one).
+        let set = &self.settings;
+        let (kw, yaw_share) = match set.turn_stride_fast {
+            Some(fast) => {
+                let u = set.speed_share(sx, sw);
+                (sw * (set.turn_stride * (1.0 - u) + fast * u), 1.0 - u)
+            }
+            None => (set.turn_stride * sw, 1.0),
+        };
         if (sx + kw, sx - kw) != (1.0, 1.0) {
             g.stride(&mut cmd, sx + kw, sx - kw);
         }
@@ -227,12 +357,28 @@ impl OmniWalk {
                 cmd[shoulder] *= sx;
             }
         }
+        let period = g.period();
+        let phases = [t, t + period / 2.0].map(|p| g.reach(p.rem_euclid(period)));
         if sy != 0.0 {
-            let period = g.period();
-            for (offset, phase) in [(0, t), (6, t + period / 2.0)] {
-                let d = amp * sy * self.settings.lateral_roll * g.reach(phase.rem_euclid(period));
+            for (offset, reach) in [(0, phases[0]), (6, phases[1])] {
+                let d = amp * sy * self.settings.lateral_roll * reach;
                 cmd[offset + 3] += d;
                 cmd[offset + 4] -= d;
+            }
+        }
+        let yaw = amp * sw * yaw_share * set.turn_yaw;
+        if yaw != 0.0 {
+            let legs = [
+                (0, GaitJoint::LeftHipYaw, phases[0]),
+                (6, GaitJoint::RightHipYaw, phases[1]),
+            ];
+            for ((offset, joint, reach), [hip, ankle]) in
+                legs.into_iter().zip(self.settings.yaw_roll)
+            {
+                let y = yaw * (2.0 * reach - 1.0);
+                cmd[joint.index()] += y;
+                cmd[offset + 3] += hip * y;
+                cmd[offset + 4] += ankle * y;
             }
         }
         cmd
@@ -349,6 +495,11 @@ mod tests {
                 backward_stride: 1.0,
                 lateral_roll: 0.1,
                 turn_stride: 0.5,
+                turn_stride_zero: Some(0.5),
+                forward_speeds: Some([0.01, 0.08, 0.2]),
+                turn_stride_fast: None,
+                turn_yaw: 0.2,
+                yaw_roll: [[0.5, -0.1], [0.4, -0.2]],
                 accel: [0.5, 0.5, 2.0],
             },
         }
@@ -425,6 +576,108 @@ mod tests {
     }
 
     #[test]
+    fn turning_turns_the_hip_yaws_against_each_other_with_the_rolls_that_keep_the_soles() {
+        let w = walk();
+        let period = w.gait.period();
+        let tau = w.gait.params.get(Param::Tau);
+        let (ly, ry) = (
+            GaitJoint::LeftHipYaw.index(),
+            GaitJoint::RightHipYaw.index(),
+        );
+        let none = |t: f64| w.targets(t, [0.0, 0.0, 0.0], 1.0);
+        for k in 0..100 {
+            let t = 2.0 + k as f64 * period / 100.0;
+            let turn = w.targets(t, [0.0, 0.0, 1.0], 1.0);
+            // The straight walk holds the yaws at 0; turning, the right is the left negated.
+            assert_eq!((none(t)[ly], none(t)[ry]), (0.0, 0.0));
+            assert!((turn[ly] + turn[ry]).abs() < 1e-12);
+            assert!(turn[ly].abs() <= 0.2 + 1e-12);
+            for (o, yaw, [hip, ankle]) in [(0, turn[ly], [0.5, -0.1]), (6, turn[ry], [0.4, -0.2])] {
+                assert!((turn[o + 3] - none(t)[o + 3] - hip * yaw).abs() < 1e-12);
+                assert!((turn[o + 4] - none(t)[o + 4] - ankle * yaw).abs() < 1e-12);
+            }
+        }
+        // The left toes turn from −a to +a while its knee lifts (the leg swings), and back while
+        // it stands: counter-clockwise for s_w > 0.
+        let lift = 2.0 * period + tau * period;
+        let at = |t: f64, sw: f64| w.targets(t, [0.0, 0.0, sw], 1.0)[ly];
+        assert!((at(lift, 1.0) + 0.2).abs() < 1e-9);
+        assert!((at(lift + period / 2.0, 1.0) - 0.2).abs() < 1e-9);
+        assert!((at(lift + period / 2.0, -0.5) + 0.1).abs() < 1e-9);
+        // While turning the walk steps in place with `turn_stride_zero`'s stride; the full
+        // forward command keeps the straight walk's.
+        let s = &w.settings;
+        let c = |vx: f64, wz: f64| Command { vx, vy: 0.0, wz };
+        assert_eq!(s.scales(c(0.0, 0.8)), [0.5, 0.0, 1.0]);
+        assert_eq!(s.scales(c(0.0, -0.4)), [0.25, 0.0, -0.5]);
+        assert_eq!(s.scales(c(0.3, 0.8))[0], 1.0);
+    }
+
+    #[test]
+    fn turning_at_speed_blends_from_the_yaw_to_the_fast_differential_stride() {
+        let mut w = walk();
+        w.settings.turn_stride_fast = Some(0.3);
+        let oh = w.gait.params.get(Param::Oh);
+        let ly = GaitJoint::LeftHipYaw.index();
+        let t = 2.0 + 0.3 * w.gait.period();
+        let straight = w.gait.targets_scaled(t, 1.0);
+        // At the straight walk's stride: no yaw, the legs' swings × (1 ± 0.3·s_w).
+        let fast = w.targets(t, [1.0, 0.0, 0.5], 1.0);
+        assert_eq!(fast[ly], 0.0);
+        assert!(((fast[0] - oh) - 1.15 * (straight[0] - oh)).abs() < 1e-12);
+        assert!(((fast[6] - oh) - 0.85 * (straight[6] - oh)).abs() < 1e-12);
+        // Stepping in place while turning (stride 0.5 at s_w = 1): the yaw whole, k_w = 0.5.
+        let still = w.targets(t, [0.5, 0.0, 1.0], 1.0);
+        let in_place = {
+            let mut v = w;
+            v.settings.turn_stride_fast = None;
+            v.targets(t, [0.5, 0.0, 1.0], 1.0)
+        };
+        assert_eq!(still, in_place);
+        // Halfway: half the yaw.
+        let half = w.targets(t, [0.75, 0.0, 1.0], 1.0);
+        assert!((half[ly] - 0.5 * still[ly]).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_stride_follows_the_measured_forward_speeds() {
+        let mut s = walk().settings;
+        // Speeds 0.01, 0.08, 0.2 m/s at a quarter, half and three quarters of the stride; 0.3 at
+        // the full stride (stepping in place at stride 0).
+        let sx = |s: &OmniSettings, vx: f64| {
+            s.scales(Command {
+                vx,
+                vy: 0.0,
+                wz: 0.0,
+            })[0]
+        };
+        for (vx, u) in [
+            (0.0, 0.0),
+            (0.01, 0.25),
+            (0.08, 0.5),
+            (0.2, 0.75),
+            (0.3, 1.0),
+            (0.14, 0.625),
+        ] {
+            assert!(
+                (sx(&s, vx) - u).abs() < 1e-12,
+                "{vx}: {} vs {u}",
+                sx(&s, vx)
+            );
+        }
+        // Speeds that do not increase are made to, so the stride still rises with vx.
+        s.forward_speeds = Some([0.1, 0.05, 0.4]);
+        let mut last = -1.0;
+        for k in 0..=300 {
+            let v = sx(&s, 0.3 * k as f64 / 300.0);
+            assert!(v > last, "{k}");
+            last = v;
+        }
+        s.forward_speeds = None;
+        assert!((sx(&s, 0.15) - 0.5).abs() < 1e-12);
+    }
+
+    #[test]
     fn the_player_obeys_the_rate_limits_stops_stands_and_restarts() {
         let w = walk();
         let half = w.gait.period() / 2.0;
@@ -497,6 +750,29 @@ mod tests {
         bad.range.turn = -0.1;
         assert!(bad.check().unwrap_err().starts_with("range.turn = -0.1"));
         bad.range.turn = 0.8;
+        bad.turn_yaw = 0.7;
+        assert_eq!(
+            bad.check().unwrap_err(),
+            "turn_yaw = 0.7: must be a number in [-0.6, 0.6]"
+        );
+        bad.turn_yaw = 0.2;
+        bad.yaw_roll[1][0] = f64::NAN;
+        assert!(bad.check().unwrap_err().starts_with("yaw_roll[1][0] = NaN"));
+        bad.yaw_roll[1][0] = 0.4;
+        bad.turn_stride_zero = Some(1.5);
+        assert!(
+            bad.check()
+                .unwrap_err()
+                .starts_with("turn_stride_zero = 1.5")
+        );
+        bad.turn_stride_zero = None;
+        bad.forward_speeds = Some([0.1, f64::INFINITY, 0.2]);
+        assert!(
+            bad.check()
+                .unwrap_err()
+                .starts_with("forward_speeds[1] = inf")
+        );
+        bad.forward_speeds = None;
         bad.range.forward = 0.0;
         assert!(bad.check().unwrap_err().starts_with("range.forward = 0"));
         // A walk without a command (range 0) takes only 0 there, and plays it as no scale.

@@ -35,10 +35,16 @@ pub enum GaitJoint {
     RightAnkleRoll,
     /// Right shoulder pitch.
     RightShoulderPitch,
+    /// Left hip yaw: a rotation of the leg about the torso's +Z (toes to the left when
+    /// positive), not mirrored. The straight walks hold it at 0; the commanded walk turns with
+    /// it. Optional: a robot without one leaves it unmapped.
+    LeftHipYaw,
+    /// Right hip yaw (about +Z, like the left's).
+    RightHipYaw,
 }
 
 /// Number of gait joints.
-pub const NUM_GAIT_JOINTS: usize = 12;
+pub const NUM_GAIT_JOINTS: usize = 14;
 
 /// All gait joints, in the order of [`JointTargets`] and of CSV columns.
 pub const GAIT_JOINTS: [GaitJoint; NUM_GAIT_JOINTS] = [
@@ -54,7 +60,22 @@ pub const GAIT_JOINTS: [GaitJoint; NUM_GAIT_JOINTS] = [
     GaitJoint::RightHipRoll,
     GaitJoint::RightAnkleRoll,
     GaitJoint::RightShoulderPitch,
+    GaitJoint::LeftHipYaw,
+    GaitJoint::RightHipYaw,
 ];
+
+/// The joints the straight walks (the paper's models) drive: every gait joint but the optional
+/// hip yaws, which they hold at 0. The columns of a straight walk's tables (`gait sample`,
+/// `export`), in [`JointTargets`] order (the first twelve).
+pub const WALK_JOINTS: [GaitJoint; 12] = {
+    let mut out = [GaitJoint::LeftHipPitch; 12];
+    let mut i = 0;
+    while i < 12 {
+        out[i] = GAIT_JOINTS[i];
+        i += 1;
+    }
+    out
+};
 
 impl GaitJoint {
     /// The joint's name, e.g. `left_hip_pitch`.
@@ -72,12 +93,20 @@ impl GaitJoint {
             GaitJoint::RightHipRoll => "right_hip_roll",
             GaitJoint::RightAnkleRoll => "right_ankle_roll",
             GaitJoint::RightShoulderPitch => "right_shoulder_pitch",
+            GaitJoint::LeftHipYaw => "left_hip_yaw",
+            GaitJoint::RightHipYaw => "right_hip_yaw",
         }
     }
 
     /// Looks a joint up by its name.
     pub fn from_name(name: &str) -> Option<GaitJoint> {
         GAIT_JOINTS.into_iter().find(|j| j.name() == name)
+    }
+
+    /// Whether a robot may leave this joint unmapped without saying so (the hip yaws: a robot
+    /// without them turns by a differential stride).
+    pub fn optional(self) -> bool {
+        matches!(self, GaitJoint::LeftHipYaw | GaitJoint::RightHipYaw)
     }
 
     /// The index of this joint in [`JointTargets`].

@@ -671,6 +671,11 @@ mod tests {
             backward_stride: 1.0,
             lateral_roll: 0.1,
             turn_stride: 0.5,
+            turn_stride_zero: None,
+            forward_speeds: None,
+            turn_stride_fast: None,
+            turn_yaw: 0.0,
+            yaw_roll: [[0.0; 2]; 2],
             accel: [0.5, 0.5, 2.0],
         }
     }

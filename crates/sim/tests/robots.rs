@@ -115,7 +115,9 @@ fn ankle_rule_keeps_soles_parallel_to_torso_in_forward_kinematics() {
                 let q = g.targets(t);
                 r.place(&mut data, 0.0, 0.0, 0.0);
                 for (j, _) in GAIT_JOINTS.iter().enumerate() {
-                    let link = r.gait_map[j].unwrap();
+                    let Some(link) = r.gait_map[j] else {
+                        continue; // an optional joint (hip yaw) the robot lacks
+                    };
                     data.qpos_mut()[r.actuated[link.index].qpos] = link.to_model(q[j]);
                 }
                 data.forward();

@@ -7,7 +7,7 @@
 
 use crate::walks::{apply_transfer, load_gait};
 use anyhow::{Context, Result, bail};
-use gait::{GAIT_JOINTS, GaitJoint, JointTargets, NUM_GAIT_JOINTS};
+use gait::{GaitJoint, JointTargets, NUM_GAIT_JOINTS, WALK_JOINTS};
 use serde::{Deserialize, Serialize};
 use serde_json::json;
 use std::fmt::Write as _;
@@ -192,14 +192,14 @@ pub fn export(a: &ExportConfig) -> Result<Exported> {
     let text = match a.format {
         Format::Csv => {
             let mut s = String::from("t");
-            for j in GAIT_JOINTS {
+            for j in WALK_JOINTS {
                 s.push(',');
                 s.push_str(j.name());
             }
             s.push('\n');
             for (t, q) in frames(settle + a.seconds) {
                 write!(s, "{t:.4}")?;
-                for v in q {
+                for v in &q[..WALK_JOINTS.len()] {
                     write!(s, ",{v:.6}")?;
                 }
                 s.push('\n');
@@ -212,9 +212,9 @@ pub fn export(a: &ExportConfig) -> Result<Exported> {
                 "rate_hz": a.rate,
                 "settle_s": settle,
                 "units": "s, rad",
-                "joints": GAIT_JOINTS.map(|j| j.name()),
+                "joints": WALK_JOINTS.map(|j| j.name()),
                 "t": f.iter().map(|x| x.0).collect::<Vec<_>>(),
-                "targets": f.iter().map(|x| x.1.to_vec()).collect::<Vec<_>>(),
+                "targets": f.iter().map(|x| x.1[..WALK_JOINTS.len()].to_vec()).collect::<Vec<_>>(),
                 "gait": file.to_json(),
             }))?
         }

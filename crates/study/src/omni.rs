@@ -1,5 +1,6 @@
 //! `tfswalk omni learn`: an omni walk made from a straight one by measurement. Each term's scale
-//! (the backward stride, the sidestep's hip roll, the differential stride of turning) is tried at
+//! (the backward stride, the sidestep's hip roll, turning's hip yaw amplitude on robots with hip
+//! yaw joints, else its differential stride) is tried at
 //! a few candidate values, each held as a full command for a few seconds in several noisy trials;
 //! the largest value whose trials all stay up gives the term, and the speed measured at it
 //! becomes the walk's range (what the full command achieves). The straight walk's own speed is
@@ -51,7 +52,8 @@ impl Default for LearnConfig {
 /// One candidate measured.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Trial {
-    /// The term ("forward", "stepping", "backward", "lateral", "turn").
+    /// The term ("forward", "stepping", "stride", "backward", "lateral", "turn_yaw", "turn",
+    /// "turn_fast").
     pub term: &'static str,
     /// The candidate scale.
     pub value: f64,
@@ -59,6 +61,9 @@ pub struct Trial {
     pub achieved: [f64; 3],
     /// Trials that fell.
     pub falls: usize,
+    /// The stride stepping in place while turning (`turn_yaw` trials).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stride: Option<f64>,
 }
 
 /// Candidate values of each term (the backward ones: b, the negated stride at full backward
@@ -66,6 +71,10 @@ pub struct Trial {
 const BACKWARD: [f64; 5] = [0.6, 0.4, 0.2, 0.1, 0.0];
 const LATERAL: [f64; 5] = [0.16, 0.12, 0.08, 0.04, 0.02];
 const TURN: [f64; 6] = [1.0, 0.75, 0.5, 0.25, 0.15, 0.1];
+/// Hip yaw amplitudes (rad) tried for turning, on robots with hip yaw joints.
+const TURN_YAW: [f64; 8] = [0.3, 0.25, 0.2, 0.175, 0.15, 0.125, 0.1, 0.05];
+/// Strides of stepping in place while turning by hip yaw, besides the walk's own (those above it).
+const TURN_STRIDE_ZERO: [f64; 2] = [0.25, 0.5];
 /// Strides tried for stepping in place, smallest first (0: no swing).
 const STEPPING: [f64; 8] = [0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7];
 
@@ -87,6 +96,9 @@ pub fn learn(
         config.protocol.resolve_commanded("omni learn")?,
         config.threads,
     );
+    // Turning by hip yaw keeps the soles in place and level by the rolls the kinematics give.
+    let mut scratch = sim::mujoco_rs::prelude::MjData::new(&robot.model);
+    let yaw_roll = robot.yaw_roll(&mut scratch, &base.gait().initial_posture());
     // Provisional settings: every range 1, so a command is its scale.
     let unit = OmniSettings {
         range: Range {
@@ -99,6 +111,11 @@ pub fn learn(
         backward_stride: 1.0,
         lateral_roll: 0.0,
         turn_stride: 0.0,
+        turn_stride_zero: None,
+        forward_speeds: None,
+        turn_stride_fast: None,
+        turn_yaw: 0.0,
+        yaw_roll: yaw_roll.unwrap_or_default(),
         accel: [100.0, 100.0, 100.0],
     };
     let mut trials = Vec::new();
@@ -124,6 +141,7 @@ pub fn learn(
             value,
             achieved,
             falls: res.len() - up.len(),
+            stride: settings.turn_stride_zero,
         };
         progress(&t);
         trials.push(t);
@@ -189,13 +207,25 @@ pub fn learn(
         stride_zero: zero,
         ..unit
     };
+    // The forward speed a quarter, half and three quarters of the way from stepping in place to
+    // the straight walk's stride: the stride for a forward command follows them (a walk that
+    // falls at one of them keeps the affine stride).
+    let partial: Vec<Trial> = [0.25, 0.5, 0.75]
+        .into_iter()
+        .map(|u| measure("stride", u, unit, Command::from_array([u, 0.0, 0.0])))
+        .collect();
+    let forward_speeds = partial
+        .iter()
+        .all(|t| t.falls == 0)
+        .then(|| [0, 1, 2].map(|k| partial[k].achieved[0]));
     // The largest candidate whose trials all stayed up and moved the right way; none: the walk
     // has no such command (its range 0).
-    let mut largest = |term: &'static str,
-                       candidates: &[f64],
-                       set: fn(OmniSettings, f64) -> OmniSettings,
-                       command: [f64; 3],
-                       moved: fn(&Trial) -> bool|
+    let largest = |measure: &mut dyn FnMut(&'static str, f64, OmniSettings, Command) -> Trial,
+                   term: &'static str,
+                   candidates: &[f64],
+                   set: fn(OmniSettings, f64) -> OmniSettings,
+                   command: [f64; 3],
+                   moved: fn(&Trial) -> bool|
      -> Option<Trial> {
         for &v in candidates {
             let t = measure(term, v, set(unit, v), Command::from_array(command));
@@ -206,6 +236,7 @@ pub fn learn(
         None
     };
     let back = largest(
+        &mut measure,
         "backward",
         &BACKWARD,
         |s, b| OmniSettings {
@@ -216,6 +247,7 @@ pub fn learn(
         |t| t.achieved[0] < 0.0,
     );
     let side = largest(
+        &mut measure,
         "lateral",
         &LATERAL,
         |s, l| OmniSettings {
@@ -225,16 +257,109 @@ pub fn learn(
         [0.0, 1.0, 0.0],
         |t| t.achieved[1].abs() > 0.005,
     );
-    let turn = largest(
-        "turn",
-        &TURN,
-        |s, k| OmniSettings {
-            turn_stride: k,
-            ..s
-        },
-        [0.0, 0.0, 1.0],
-        |t| t.achieved[2].abs() > 0.02,
-    );
+    // Turning: by hip yaw where the robot has hip yaw joints — at each stride of stepping while
+    // turning, the largest amplitude whose trials all stay up turning either way; the fastest of
+    // those (the slower way's rate) — else (or when every one falls) by the differential stride.
+    let mut yaw: Option<(Trial, f64)> = None;
+    if yaw_roll.is_some() {
+        let strides =
+            std::iter::once(zero).chain(TURN_STRIDE_ZERO.into_iter().filter(|z| *z > zero));
+        for zw in strides {
+            for a in TURN_YAW {
+                let set = OmniSettings {
+                    turn_yaw: a,
+                    turn_stride_zero: Some(zw),
+                    ..unit
+                };
+                let left = measure("turn_yaw", a, set, Command::from_array([0.0, 0.0, 1.0]));
+                if left.falls > 0 || left.achieved[2].abs() <= 0.02 {
+                    continue;
+                }
+                let right = measure("turn_yaw", a, set, Command::from_array([0.0, 0.0, -1.0]));
+                if right.falls > 0 || right.achieved[2] * left.achieved[2] >= 0.0 {
+                    continue;
+                }
+                // As turning counter-clockwise at the slower way's rate: the amplitude's sign
+                // the one that turns that way at +1.
+                let rate = left.achieved[2].abs().min(right.achieved[2].abs());
+                let slower = if left.achieved[2].abs() == rate {
+                    left
+                } else {
+                    right
+                };
+                let sign = slower.achieved[2].signum();
+                let ccw = Trial {
+                    value: a * left.achieved[2].signum(),
+                    achieved: slower.achieved.map(|v| v * sign),
+                    ..slower
+                };
+                if yaw.is_none_or(|(_, r)| rate > r) {
+                    yaw = Some((ccw, rate));
+                }
+                break;
+            }
+        }
+    }
+    let yaw = yaw.map(|(t, _)| t);
+    let turn = yaw.or_else(|| {
+        largest(
+            &mut measure,
+            "turn",
+            &TURN,
+            |s, k| OmniSettings {
+                turn_stride: k,
+                ..s
+            },
+            [0.0, 0.0, 1.0],
+            |t| t.achieved[2].abs() > 0.02,
+        )
+    });
+    let turn_sign = |t: &Trial| t.value * t.achieved[2].signum();
+    // Turning at speed: the in-place terms may turn a walk at full stride another way (the T1's
+    // hip yaw turns it the wrong way there), so a robot that turns in place by hip yaw turns at
+    // speed by a differential stride, blended between the two with the stride. A probe of 0.05
+    // gives its rate per unit (less the straight walk's own drift); the candidates aim at the
+    // in-place rate, then at a half, a quarter and an eighth of it, then the probe's: the first
+    // whose trials all stay up either way and turn the right way (turning left faster than
+    // turning right).
+    let turn_stride_fast = yaw.map(|y| {
+        let at_speed = |k: f64| OmniSettings {
+            turn_yaw: turn_sign(&y),
+            turn_stride_zero: y.stride,
+            turn_stride_fast: Some(k),
+            ..unit
+        };
+        let probe = measure(
+            "turn_fast",
+            0.05,
+            at_speed(0.05),
+            Command::from_array([1.0, 0.0, 1.0]),
+        );
+        let per_unit = probe.achieved[2] - fwd.achieved[2];
+        if probe.falls > 0 || per_unit.abs() < 1e-3 {
+            return 0.0;
+        }
+        let aim = (0.05 * y.achieved[2].abs() / per_unit).clamp(-1.0, 1.0);
+        // Last, the probe's own stride, which stayed up.
+        for k in [aim, aim / 2.0, aim / 4.0, aim / 8.0, 0.05f64.copysign(aim)] {
+            let mut turn = |w: f64| {
+                let t = measure(
+                    "turn_fast",
+                    k,
+                    at_speed(k),
+                    Command::from_array([1.0, 0.0, w]),
+                );
+                (t.falls == 0).then_some(t.achieved[2])
+            };
+            if let Some(left) = turn(1.0)
+                && let Some(right) = turn(-1.0)
+                && left > right + 0.02
+            {
+                return k;
+            }
+        }
+        0.0
+    });
     // A term whose every candidate fell is absent: range 0 (the walk refuses such commands).
     let range = Range {
         forward: fwd.achieved[0],
@@ -246,10 +371,21 @@ pub fn learn(
     let settings = OmniSettings {
         range,
         stride_zero: zero,
+        forward_speeds,
         // Without a backward command the stride never goes below stepping in place.
         backward_stride: back.map_or(-zero, |t| t.value),
         lateral_roll: side.map_or(0.0, |t| t.value * t.achieved[1].signum()),
-        turn_stride: turn.map_or(0.0, |t| t.value * t.achieved[2].signum()),
+        turn_stride: turn
+            .filter(|t| t.term == "turn")
+            .map_or(0.0, |t| turn_sign(&t)),
+        turn_yaw: yaw.map_or(0.0, |t| turn_sign(&t)),
+        turn_stride_zero: yaw.and_then(|t| t.stride),
+        turn_stride_fast,
+        yaw_roll: if yaw.is_some() {
+            unit.yaw_roll
+        } else {
+            [[0.0; 2]; 2]
+        },
         // Sideways and turning: the whole range in a second; forward and back in four (a fast
         // walk that stops in a second falls: measured on the Nao, courses/mixed.toml fell 10 of
         // 10 from 0.41 m/s with 0.81 m/s², 0 of 6 with 0.2 m/s²).

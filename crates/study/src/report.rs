@@ -8,7 +8,7 @@ use crate::stats::{TrialStats, draw_columns, trials_csv};
 use crate::walks::load_robot;
 use crate::write_atomic;
 use anyhow::{Context, Result, bail};
-use gait::{GAIT_JOINTS, Gait, GaitFile};
+use gait::{Gait, GaitFile, WALK_JOINTS};
 use report::{Chart, Series, SeriesStyle, markdown_table};
 use serde::{Deserialize, Serialize};
 use sim::{Evaluator, RunResult, Trajectory};
@@ -104,7 +104,7 @@ pub fn joints_chart(title: &str, gait: &Gait) -> Chart {
         title: title.into(),
         x_label: "time in the cycle (s)".into(),
         y_label: "joint angle (rad)".into(),
-        series: GAIT_JOINTS
+        series: WALK_JOINTS
             .iter()
             .enumerate()
             .filter(|(_, j)| j.name().starts_with("left_"))

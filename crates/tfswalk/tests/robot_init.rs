@@ -98,7 +98,9 @@ fn init_finds_the_bundled_robots_joint_maps_and_signs() {
                 want.3
             );
         }
-        assert_eq!(map.len(), 12, "{robot}");
+        // The league robots' hip yaws are found too (turning uses them); the others have none.
+        let yaws = if robot.ends_with('1') { 2 } else { 0 };
+        assert_eq!(map.len(), 12 + yaws, "{robot}");
         assert!(
             text.contains("ok   spawn height") && !text.contains("FAIL"),
             "{robot}: {text}"

@@ -311,7 +311,10 @@ impl Robot {
         let mut gait_map = [None; NUM_GAIT_JOINTS];
         for gj in GAIT_JOINTS {
             let field = format!("joints.{}", gj.name());
-            if spec.absent.iter().any(|a| a == gj.name()) {
+            // Absent as declared, or an optional joint (the hip yaws) left unmapped.
+            if spec.absent.iter().any(|a| a == gj.name())
+                || (gj.optional() && !spec.joints.contains_key(gj.name()))
+            {
                 continue;
             }
             let js = spec.joints.get(gj.name()).ok_or_else(|| {

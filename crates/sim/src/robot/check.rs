@@ -47,6 +47,7 @@ fn expected(joint: &str) -> (&'static str, Measure, f64) {
         "ankle_pitch" => ("sole's forward axis z", Measure::SoleForwardZ, -1.0),
         "hip_roll" => ("foot y", Measure::FootY, 1.0),
         "ankle_roll" => ("sole's left axis z", Measure::SoleLeftZ, 1.0),
+        "hip_yaw" => ("sole's forward axis y", Measure::SoleForwardY, 1.0),
         _ => ("hand x", Measure::HandX, -1.0),
     }
 }
@@ -56,6 +57,7 @@ enum Measure {
     FootX,
     FootY,
     SoleForwardZ,
+    SoleForwardY,
     SoleLeftZ,
     HandX,
 }
@@ -81,6 +83,9 @@ pub fn check(robot: &Robot) -> Vec<CheckLine> {
         let name = gj.name();
         let left = name.starts_with("left");
         let Some(link) = robot.gait_map[g] else {
+            if gj.optional() {
+                continue; // a hip yaw the robot does not map: nothing to check
+            }
             out.push(line(
                 format!("sign {name}"),
                 true,
@@ -98,6 +103,7 @@ pub fn check(robot: &Robot) -> Vec<CheckLine> {
                 Measure::FootX => rel(data.xpos()[foot])[0],
                 Measure::FootY => rel(data.xpos()[foot])[1],
                 Measure::SoleForwardZ => axis_in_torso(data, t, foot, 0)[2],
+                Measure::SoleForwardY => axis_in_torso(data, t, foot, 0)[1],
                 Measure::SoleLeftZ => axis_in_torso(data, t, foot, 1)[2],
                 Measure::HandX => {
                     rel(data.xpos()[super::farthest_below(m, data, body, data.xpos()[body])])[0]

@@ -87,6 +87,7 @@ struct Joint {
 enum Kind {
     Pitch,
     Roll,
+    Yaw,
     Other,
 }
 
@@ -103,6 +104,8 @@ fn kind(j: &Joint) -> Kind {
         Kind::Pitch
     } else if j.axis[0].abs() > KIND_MIN {
         Kind::Roll
+    } else if j.axis[2].abs() > KIND_MIN {
+        Kind::Yaw
     } else {
         Kind::Other
     }
@@ -296,9 +299,22 @@ pub fn propose(model_path: &Path, relative: &str) -> Result<Proposal, RobotError
                  roll): {side}_ankle_roll is absent, the walk's ankle roll dropped; check"
             ));
         }
+        // A yaw joint of this leg alone (not a waist both legs hang from) above the knee is the
+        // hip yaw (optional: turning uses it where it exists).
+        let other = chain(if side == "left" { rfoot } else { lfoot });
+        let yaws: Vec<&&Joint> = leg
+            .iter()
+            .filter(|j| kind(j) == Kind::Yaw && j.anchor[2] > knee.anchor[2] + 1e-6)
+            .filter(|j| other.iter().all(|o| o.id != j.id))
+            .collect();
+        if let [yaw] = yaws.as_slice() {
+            mapped.push(("hip_yaw", **yaw, None));
+        }
         for (gait, j, note) in mapped {
             let axis = if gait.ends_with("roll") {
                 j.axis[0]
+            } else if gait.ends_with("yaw") {
+                j.axis[2]
             } else {
                 j.axis[1]
             };
@@ -731,7 +747,7 @@ impl Proposal {
                         f.sign as i32
                     );
                 }
-                None if absent.contains(&g.name()) => {}
+                None if absent.contains(&g.name()) || g.optional() => {}
                 None => {
                     let _ = writeln!(w, "# CHECK: {} not found: name the model joint", g.name());
                     let _ = writeln!(w, "# {} = {{ joint = \"?\", sign = 1 }}", g.name());
@@ -755,14 +771,20 @@ impl Proposal {
         GAIT_JOINTS
             .iter()
             .zip(&self.joints)
-            .filter(|(g, f)| f.is_none() && super::MAY_BE_ABSENT.contains(&g.name()))
+            .filter(|(g, f)| {
+                f.is_none() && !g.optional() && super::MAY_BE_ABSENT.contains(&g.name())
+            })
             .map(|(g, _)| g.name())
             .collect()
     }
 
     /// Whether every gait joint was found or may be absent.
     pub fn complete(&self) -> bool {
-        self.joints.iter().filter(|f| f.is_none()).count() == self.absent().len()
+        let missing = GAIT_JOINTS.iter().zip(&self.joints);
+        missing
+            .filter(|(g, f)| f.is_none() && !g.optional())
+            .count()
+            == self.absent().len()
     }
 }
 

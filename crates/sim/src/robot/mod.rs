@@ -221,6 +221,67 @@ impl Robot {
         self.joint_sensors.get(joint).map(String::as_str)
     }
 
+    /// How much hip roll and ankle roll (rad per rad of hip yaw; `[hip, ankle]` for the left and
+    /// the right leg) keep each sole where it is and level when its hip yaw turns, near the pose
+    /// `posture`: a hip yaw turns the leg about the thigh, so a bent knee swings the foot sideways
+    /// and a pitched hip tilts it. From the robot's kinematics by central differences (the
+    /// commanded walk's turning adds them, `gait::omni`). None without both hip yaw joints or when
+    /// the rolls cannot move the sole. `data` is scratch space.
+    pub fn yaw_roll<M: mujoco_rs::wrappers::mj_model::traits::ModelType>(
+        &self,
+        data: &mut MjData<M>,
+        posture: &JointTargets,
+    ) -> Option<[[f64; 2]; 2]> {
+        use gait::GaitJoint as J;
+        let legs = [
+            (J::LeftHipYaw, J::LeftHipRoll, J::LeftAnkleRoll),
+            (J::RightHipYaw, J::RightHipRoll, J::RightAnkleRoll),
+        ];
+        const H: f64 = 1e-3;
+        let mut out = [[0.0; 2]; 2];
+        for (leg, (yaw, hip, ankle)) in legs.into_iter().enumerate() {
+            self.gait_map[yaw.index()]?;
+            self.gait_map[hip.index()]?;
+            // The sole's sideways position and roll in the torso frame, joint `j` moved by `d`.
+            let mut sole = |j: J, d: f64| -> [f64; 2] {
+                let mut q = *posture;
+                q[j.index()] += d;
+                self.pose_at(data, &q);
+                let (t, f) = (self.torso, self.feet[leg]);
+                let qt = quat_conj(data.xquat()[t]);
+                let rel = std::array::from_fn(|k| data.xpos()[f][k] - data.xpos()[t][k]);
+                let [w, x, y, z] = quat_mul(qt, data.xquat()[f]);
+                let roll = (2.0 * (w * x + y * z)).atan2(1.0 - 2.0 * (x * x + y * y));
+                [quat_rotate(qt, rel)[1], roll]
+            };
+            let diff = |sole: &mut dyn FnMut(J, f64) -> [f64; 2], j: J| {
+                let (a, b) = (sole(j, H), sole(j, -H));
+                [(a[0] - b[0]) / (2.0 * H), (a[1] - b[1]) / (2.0 * H)]
+            };
+            let by_yaw = diff(&mut sole, yaw);
+            let by_hip = diff(&mut sole, hip);
+            let by_ankle = if self.gait_map[ankle.index()].is_some() {
+                diff(&mut sole, ankle)
+            } else {
+                [0.0, 0.0]
+            };
+            // Solve [by_hip by_ankle]·[ch, ca] = −by_yaw; without an ankle roll, keep the sole
+            // where it is (its roll follows).
+            let det = by_hip[0] * by_ankle[1] - by_ankle[0] * by_hip[1];
+            out[leg] = if det.abs() > 1e-9 {
+                [
+                    (-by_yaw[0] * by_ankle[1] + by_ankle[0] * by_yaw[1]) / det,
+                    (-by_hip[0] * by_yaw[1] + by_yaw[0] * by_hip[1]) / det,
+                ]
+            } else if by_hip[0].abs() > 1e-9 {
+                [-by_yaw[0] / by_hip[0], 0.0]
+            } else {
+                return None;
+            };
+        }
+        Some(out)
+    }
+
     /// The robot's name.
     pub fn name(&self) -> &str {
         &self.spec.name

@@ -76,11 +76,14 @@ pub enum SpaceSpec {
 }
 
 /// The gait joints a description may list as `absent`: a walk is still a walk without them.
-pub const MAY_BE_ABSENT: [&str; 4] = [
+/// (The hip yaws are optional too and need not be listed: unmapped, they are absent.)
+pub const MAY_BE_ABSENT: [&str; 6] = [
     "left_ankle_roll",
     "right_ankle_roll",
     "left_shoulder_pitch",
     "right_shoulder_pitch",
+    "left_hip_yaw",
+    "right_hip_yaw",
 ];
 
 /// The largest `select` a robot description may give (walks raced by the selection stage).
@@ -118,7 +121,8 @@ pub struct RobotSpec {
     pub command_delay: u32,
     /// Fall rule.
     pub fall: FallRule,
-    /// Gait joint name → model joint.
+    /// Gait joint name → model joint (every gait joint but the optional hip yaws, unless
+    /// `absent`).
     pub joints: BTreeMap<String, JointSpec>,
     /// Gait joints the robot does not have (only [`MAY_BE_ABSENT`]: the Unitree H1 has no ankle
     /// roll, some bipeds have no arms): their targets are dropped.

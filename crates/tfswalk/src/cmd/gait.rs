@@ -3,7 +3,7 @@
 use super::util::{load_gait, write_atomic};
 use anyhow::Result;
 use clap::Subcommand;
-use gait::{GAIT_JOINTS, SearchSpace};
+use gait::{SearchSpace, WALK_JOINTS};
 use std::fmt::Write;
 use std::path::PathBuf;
 
@@ -155,14 +155,14 @@ fn show(arg: &str) -> Result<()> {
 /// The CSV text of a gait's targets sampled at `rate` Hz for `duration` s.
 pub fn sample_csv(g: &gait::Gait, duration: f64, rate: f64) -> String {
     let mut s = String::from("t");
-    for j in GAIT_JOINTS {
+    for j in WALK_JOINTS {
         s.push(',');
         s.push_str(j.name());
     }
     s.push('\n');
     for (t, q) in g.sample(duration, rate) {
         write!(s, "{t:.6}").unwrap();
-        for q in q {
+        for q in &q[..WALK_JOINTS.len()] {
             write!(s, ",{q:.6}").unwrap();
         }
         s.push('\n');
