@@ -38,10 +38,11 @@
 //! the walk is the straight walk, bit for bit. A [`Player`] plays a walk under changing commands:
 //! a new command is approached at step boundaries (every T/2), each component by at most its
 //! acceleration limit × T/2 per step; the zero command lowers every amplitude to the initial
-//! posture (standing) at the walk's start-up ramp rate while the stride slows — the start-up
-//! ramp reversed, so a walk that starts from standing stops the same way (stopping the stride
-//! first and then lowering the amplitudes stepped in place at full height, which the T1's walks
-//! do not survive) — and a new command raises them again.
+//! posture (standing) at the walk's start-up ramp rate, but not below the stride's share of the
+//! way from stepping in place to the straight walk's over [`SLOWING_SHARE`] (capped at 1): a walk
+//! at speed first slows its stride with its legs swinging whole, then lowers them as it comes to
+//! stepping in place (lowering them at speed threw the T1 forward in 5 of 5 trials stopping from
+//! full speed) — and a new command raises them again.
 
 use crate::model::Param;
 use crate::tfs::{Gait, GaitJoint, JointTargets};
@@ -288,6 +289,10 @@ impl OmniSettings {
     }
 }
 
+/// Stopping from speed, the amplitudes stay whole until the stride's share of the way from
+/// stepping in place to the straight walk's falls below this, then lower with it.
+pub const SLOWING_SHARE: f64 = 0.1;
+
 /// The largest hip yaw amplitude of turning (rad), either way.
 pub const MAX_TURN_YAW: f64 = 0.6;
 
@@ -447,18 +452,23 @@ impl Player {
         }
         let dt = (t - self.last_t).max(0.0);
         self.last_t = t;
-        // Lower the amplitudes for the zero command (as the stride slows), raise them for any
-        // other.
+        // Lower the amplitudes for the zero command, raise them for any other. While the stride
+        // slows from walking they stay at least at its share of the way from stepping in place to
+        // the straight walk's, so a walk stops from speed by slowing down, not by lowering its
+        // legs at speed.
+        let s = self.walk.settings.scales(self.active);
         let stand = self.target.is_stop();
         let ramp = (self.walk.gait.startup.ramp_steps * half).max(1e-9);
         let goal = if stand { 0.0 } else { 1.0 };
         let rate = dt / ramp;
+        let slowing = (self.walk.settings.speed_share(s[0], s[2]) / SLOWING_SHARE)
+            .min(1.0)
+            .min(self.amp);
         self.amp = if goal > self.amp {
             (self.amp + rate).min(goal)
         } else {
-            (self.amp - rate).max(goal)
+            (self.amp - rate).max(goal.max(slowing))
         };
-        let s = self.walk.settings.scales(self.active);
         self.walk.targets(t, s, self.amp)
     }
 
@@ -721,6 +731,39 @@ mod tests {
             t += dt;
         }
         assert!(p.amplitude() == 1.0 && p.active().vx == -0.1);
+    }
+
+    #[test]
+    fn stopping_from_speed_slows_the_stride_before_it_lowers_the_legs() {
+        let w = walk();
+        let s = w.settings;
+        let mut p = Player::new(w);
+        p.command(Command {
+            vx: 0.3,
+            vy: 0.0,
+            wz: 0.0,
+        })
+        .unwrap();
+        let dt = 0.01;
+        let mut t = 0.0;
+        while t < 4.0 {
+            p.targets(t);
+            t += dt;
+        }
+        p.command(Command::STOP).unwrap();
+        let mut was = 1.0;
+        while !p.active().is_stop() || p.amplitude() > 0.0 {
+            p.targets(t);
+            let share = s.speed_share(s.scales(p.active())[0], 0.0);
+            // Whole while the stride is more than a tenth of the way from stepping in place.
+            if share > SLOWING_SHARE {
+                assert_eq!(p.amplitude(), 1.0, "at {t:.2} s, stride share {share:.3}");
+            }
+            assert!(p.amplitude() <= was);
+            was = p.amplitude();
+            t += dt;
+            assert!(t < 10.0, "stops within 0.6 s at 0.5 m/s² and a ramp");
+        }
     }
 
     #[test]
