@@ -96,9 +96,17 @@ pub fn learn(
         config.protocol.resolve_commanded("omni learn")?,
         config.threads,
     );
-    // Turning by hip yaw keeps the soles in place and level by the rolls the kinematics give.
+    // Turning by hip yaw keeps the soles in place and level by the rolls the kinematics give
+    // (a robot that would need rolls larger than an omni file takes turns by the differential
+    // stride instead).
     let mut scratch = sim::mujoco_rs::prelude::MjData::new(&robot.model);
-    let yaw_roll = robot.yaw_roll(&mut scratch, &base.gait().initial_posture());
+    let yaw_roll = robot
+        .yaw_roll(&mut scratch, &base.gait().initial_posture())
+        .filter(|c| {
+            c.iter()
+                .flatten()
+                .all(|v| v.abs() <= gait::omni::MAX_YAW_ROLL)
+        });
     // Provisional settings: every range 1, so a command is its scale.
     let unit = OmniSettings {
         range: Range {
