@@ -164,7 +164,7 @@ impl Gait {
             )));
         }
         let q = self.file.gait().targets(t);
-        Ok(q[..gait::WALK_JOINTS.len()].to_vec().into_pyarray(py))
+        Ok(gait::walk_targets(&q).to_vec().into_pyarray(py))
     }
 
     /// The joint targets sampled at `rate` Hz for `duration` s: (times of shape (n,), targets of
@@ -180,8 +180,10 @@ impl Gait {
         study::limits::rate("rate", rate).py()?;
         let s = self.file.gait().sample(duration, rate);
         let t: Vec<f64> = s.iter().map(|(t, _)| *t).collect();
-        let n = gait::WALK_JOINTS.len();
-        let q: Vec<Vec<f64>> = s.iter().map(|(_, q)| q[..n].to_vec()).collect();
+        let q: Vec<Vec<f64>> = s
+            .iter()
+            .map(|(_, q)| gait::walk_targets(q).to_vec())
+            .collect();
         Ok((t.into_pyarray(py), PyArray2::from_vec2(py, &q)?))
     }
 

@@ -70,6 +70,6 @@ pub use steer::{HeadingFilter, HeadingHold};
 pub use template::WalkTemplate;
 pub use tfs::{
     GAIT_JOINTS, Gait, GaitJoint, JointTargets, KneeVariant, NUM_GAIT_JOINTS, PAPER_RAMP_STEPS,
-    StartUp, WALK_JOINTS,
+    StartUp, WALK_JOINTS, walk_targets,
 };
 pub use timing::{StepClock, StepTiming};

@@ -362,25 +362,27 @@ impl OmniWalk {
                 cmd[shoulder] *= sx;
             }
         }
+        let yaw = amp * sw * yaw_share * set.turn_yaw;
+        if sy == 0.0 && yaw == 0.0 {
+            return cmd;
+        }
+        // Each leg's swing profile g(q), which the sidestep and the yaw follow.
         let period = g.period();
-        let phases = [t, t + period / 2.0].map(|p| g.reach(p.rem_euclid(period)));
+        let profile = [t, t + period / 2.0].map(|p| g.reach(p.rem_euclid(period)));
         if sy != 0.0 {
-            for (offset, reach) in [(0, phases[0]), (6, phases[1])] {
-                let d = amp * sy * self.settings.lateral_roll * reach;
+            for (offset, q) in [(0, profile[0]), (6, profile[1])] {
+                let d = amp * sy * set.lateral_roll * q;
                 cmd[offset + 3] += d;
                 cmd[offset + 4] -= d;
             }
         }
-        let yaw = amp * sw * yaw_share * set.turn_yaw;
         if yaw != 0.0 {
             let legs = [
-                (0, GaitJoint::LeftHipYaw, phases[0]),
-                (6, GaitJoint::RightHipYaw, phases[1]),
+                (0, GaitJoint::LeftHipYaw, profile[0]),
+                (6, GaitJoint::RightHipYaw, profile[1]),
             ];
-            for ((offset, joint, reach), [hip, ankle]) in
-                legs.into_iter().zip(self.settings.yaw_roll)
-            {
-                let y = yaw * (2.0 * reach - 1.0);
+            for ((offset, joint, q), [hip, ankle]) in legs.into_iter().zip(set.yaw_roll) {
+                let y = yaw * (2.0 * q - 1.0);
                 cmd[joint.index()] += y;
                 cmd[offset + 3] += hip * y;
                 cmd[offset + 4] += ankle * y;

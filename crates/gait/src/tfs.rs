@@ -77,6 +77,12 @@ pub const WALK_JOINTS: [GaitJoint; 12] = {
     out
 };
 
+/// The targets of the straight walks' joints in `q` ([`WALK_JOINTS`]: the first twelve), what
+/// a straight walk's tables hold.
+pub fn walk_targets(q: &JointTargets) -> &[f64] {
+    &q[..WALK_JOINTS.len()]
+}
+
 impl GaitJoint {
     /// The joint's name, e.g. `left_hip_pitch`.
     pub fn name(self) -> &'static str {

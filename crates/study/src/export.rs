@@ -199,7 +199,7 @@ pub fn export(a: &ExportConfig) -> Result<Exported> {
             s.push('\n');
             for (t, q) in frames(settle + a.seconds) {
                 write!(s, "{t:.4}")?;
-                for v in &q[..WALK_JOINTS.len()] {
+                for v in gait::walk_targets(&q) {
                     write!(s, ",{v:.6}")?;
                 }
                 s.push('\n');
@@ -214,7 +214,7 @@ pub fn export(a: &ExportConfig) -> Result<Exported> {
                 "units": "s, rad",
                 "joints": WALK_JOINTS.map(|j| j.name()),
                 "t": f.iter().map(|x| x.0).collect::<Vec<_>>(),
-                "targets": f.iter().map(|x| x.1[..WALK_JOINTS.len()].to_vec()).collect::<Vec<_>>(),
+                "targets": f.iter().map(|x| gait::walk_targets(&x.1).to_vec()).collect::<Vec<_>>(),
                 "gait": file.to_json(),
             }))?
         }

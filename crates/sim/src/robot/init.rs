@@ -230,8 +230,9 @@ pub fn propose(model_path: &Path, relative: &str) -> Result<Proposal, RobotError
     let sign = |v: f64| if v >= 0.0 { 1.0 } else { -1.0 };
     let mut leg_length: f64 = 0.0;
     let mut leg_joints = Vec::new();
-    for (side, body) in [("left", lfoot), ("right", rfoot)] {
-        let leg = chain(body);
+    let legs = [chain(lfoot), chain(rfoot)];
+    for (k, (side, body)) in [("left", lfoot), ("right", rfoot)].into_iter().enumerate() {
+        let (leg, other) = (&legs[k], &legs[1 - k]);
         leg_joints.extend(leg.iter().map(|j| j.id));
         let pitches: Vec<&&Joint> = leg
             .iter()
@@ -301,7 +302,6 @@ pub fn propose(model_path: &Path, relative: &str) -> Result<Proposal, RobotError
         }
         // A yaw joint of this leg alone (not a waist both legs hang from) above the knee is the
         // hip yaw (optional: turning uses it where it exists).
-        let other = chain(if side == "left" { rfoot } else { lfoot });
         let yaws: Vec<&&Joint> = leg
             .iter()
             .filter(|j| kind(j) == Kind::Yaw && j.anchor[2] > knee.anchor[2] + 1e-6)

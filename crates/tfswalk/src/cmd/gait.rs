@@ -162,7 +162,7 @@ pub fn sample_csv(g: &gait::Gait, duration: f64, rate: f64) -> String {
     s.push('\n');
     for (t, q) in g.sample(duration, rate) {
         write!(s, "{t:.6}").unwrap();
-        for q in &q[..WALK_JOINTS.len()] {
+        for q in gait::walk_targets(&q) {
             write!(s, ",{q:.6}").unwrap();
         }
         s.push('\n');
