@@ -29,7 +29,7 @@ use gait::omni::{Command, OmniWalk, Player};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
-use sim::course::GoTo;
+use sim::course::{GoTo, Steering};
 use sim::episode::{Feedback, act, ticks};
 use sim::robot::Robot;
 
@@ -118,6 +118,7 @@ pub struct Agent<'r> {
     player: Player,
     rest: gait::JointTargets,
     goto: GoTo,
+    steering: Steering,
     goal: Option<[f64; 3]>,
     reached: bool,
     targets: Vec<f64>,
@@ -158,6 +159,7 @@ impl<'r> Agent<'r> {
             }),
             rest: robot.rest_gait(),
             goto: GoTo::default(),
+            steering: Steering::new(gait.period()),
             goal: None,
             reached: false,
             targets: vec![0.0; robot.actuated.len()],
@@ -209,9 +211,14 @@ impl<'r> Agent<'r> {
                 .settling_targets(&self.rest, self.ticks as f64 * CYCLE)
         } else {
             if let Some(goal) = self.goal {
-                let (p, q) = self.session.torso()?;
-                let pose = [p[0], p[1], gait::steer::yaw_of(q)];
-                let (c, done) = self.goto.command(&self.player.walk().settings, pose, goal);
+                if self.steering.is_empty() {
+                    let (p, q) = self.session.torso()?;
+                    let t = self.ticks as f64 * CYCLE;
+                    self.steering
+                        .observe(t, [p[0], p[1], gait::steer::yaw_of(q)]);
+                }
+                let settings = &self.player.walk().settings;
+                let (c, done) = self.goto.command(settings, &mut self.steering, goal);
                 let c = if done { Command::STOP } else { c };
                 // The controller's command is within range by construction.
                 let _ = self.player.command(c);
@@ -240,11 +247,13 @@ impl<'r> Agent<'r> {
             self.feedback.perceived(sensed, true);
         }
         let (p, q) = (sensed.pos, sensed.quat);
+        let (t, heading) = (self.ticks as f64 * CYCLE, gait::steer::yaw_of(q));
+        self.steering.observe(t, [p[0], p[1], heading]);
         Ok(State {
-            t: self.ticks as f64 * CYCLE,
+            t,
             x: p[0],
             y: p[1],
-            heading: gait::steer::yaw_of(q),
+            heading,
             fallen: robot.spec.fall.fallen(p[2], up_z(q)),
             command: self.player.active().to_array(),
             mode: if settling {

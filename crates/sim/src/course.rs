@@ -288,93 +288,7 @@ impl Step {
     }
 }
 
-/// The go-to-target controller's gains and tolerances.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct GoTo {
-    /// Speed per metre of position error (1/s).
-    pub gain: f64,
-    /// Turning rate per radian of heading error (1/s).
-    pub turn_gain: f64,
-    /// Beyond this distance the robot faces the target while it walks (m).
-    pub face_beyond: f64,
-    /// Position tolerance (m).
-    pub tolerance: f64,
-    /// Heading tolerance (rad).
-    pub heading_tolerance: f64,
-}
-
-impl Default for GoTo {
-    fn default() -> Self {
-        GoTo {
-            gain: 1.0,
-            turn_gain: 1.5,
-            face_beyond: 0.5,
-            tolerance: 0.2,
-            heading_tolerance: 0.3,
-        }
-    }
-}
-
-pub use gait::steer::wrap;
-
-impl GoTo {
-    /// The command from pose (x, y, heading) to `target` (x, y, heading), within `settings`'
-    /// range, and whether the target is reached.
-    pub fn command(
-        &self,
-        settings: &OmniSettings,
-        pose: [f64; 3],
-        target: [f64; 3],
-    ) -> (Command, bool) {
-        let (dx, dy) = (target[0] - pose[0], target[1] - pose[1]);
-        let dist = dx.hypot(dy);
-        let final_err = wrap(target[2] - pose[2]);
-        if dist < self.tolerance && final_err.abs() < self.heading_tolerance {
-            return (Command::STOP, true);
-        }
-        let (s, c) = pose[2].sin_cos();
-        // The error in the robot's frame.
-        let (ex, ey) = (c * dx + s * dy, -s * dx + c * dy);
-        let yaw_err = if dist > self.face_beyond {
-            wrap(dy.atan2(dx) - pose[2])
-        } else {
-            final_err
-        };
-        let r = &settings.range;
-        let (mut vx, mut vy) = (self.gain * ex, self.gain * ey);
-        if dist <= self.tolerance {
-            (vx, vy) = (0.0, 0.0);
-        }
-        // A walk without sidestep or backward commands (range 0) gets none: it faces the
-        // target and walks forward.
-        if r.lateral == 0.0 {
-            vy = 0.0;
-        }
-        if vx < 0.0 && r.backward == 0.0 {
-            vx = 0.0;
-        }
-        // One factor for both, so the robot walks straight at the target, and no faster than it
-        // can stop in the distance left with the walk's deceleration limit (v² = 2·a·d).
-        let lim_x = if vx >= 0.0 { r.forward } else { r.backward };
-        let brake = (2.0 * settings.accel[0] * dist).sqrt();
-        let k = [
-            1.0,
-            lim_x.min(brake) / vx.abs().max(1e-12),
-            r.lateral / vy.abs().max(1e-12),
-        ]
-        .into_iter()
-        .fold(f64::INFINITY, f64::min);
-        let wz = (self.turn_gain * yaw_err).clamp(-r.turn, r.turn);
-        (
-            Command {
-                vx: vx * k,
-                vy: vy * k,
-                wz,
-            },
-            false,
-        )
-    }
-}
+pub use crate::goto::{GoTo, Steering, wrap};
 
 /// What one step of a course measured.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -511,6 +425,7 @@ pub fn run_course<P: Plant>(
             wrap(gait::steer::yaw_of(q) - yaw0),
         ]
     };
+    let mut steering = Steering::new(gait.period());
     let mut player = Player::new(OmniWalk {
         gait,
         settings: walk.settings,
@@ -533,7 +448,7 @@ pub fn run_course<P: Plant>(
             let command = match *step {
                 Step::Drive { command, .. } => command,
                 Step::Goto { x, y, heading, .. } => {
-                    let (c, done) = goto.command(&walk.settings, pose, [x, y, heading]);
+                    let (c, done) = goto.command(&walk.settings, &mut steering, [x, y, heading]);
                     if done {
                         reached = true;
                         break;
@@ -580,6 +495,7 @@ pub fn run_course<P: Plant>(
             let new = frame(p, q);
             unwrapped += wrap(new[2] - pose[2]);
             pose = new;
+            steering.observe(t, pose);
             result.path.push(pose);
             // The plan and the errors.
             match *step {
@@ -626,12 +542,16 @@ pub fn run_course<P: Plant>(
                         (unwrapped - uh) / dt,
                     ]);
                 }
+                // A waypoint after commands is walked to from where the commands lead.
+                last_waypoint = [plan[0], plan[1]];
             }
             Step::Goto { x, y, heading, .. } => {
                 r.reached = Some(reached);
                 r.position_error = Some((pose[0] - x).hypot(pose[1] - y));
                 r.heading_error = Some(wrap(heading - pose[2]));
                 last_waypoint = [x, y];
+                // Commands after a waypoint are planned from it.
+                plan = [x, y, unwrapped + wrap(heading - pose[2])];
                 result.planned.push([x, y]);
                 if !reached {
                     result.steps.push(r);
@@ -736,33 +656,6 @@ mod tests {
             };
             settings().check_command(*command).unwrap();
         }
-    }
-
-    #[test]
-    fn the_go_to_controller_reaches_a_waypoint_on_an_ideal_robot() {
-        // An ideal robot that moves exactly as commanded.
-        let g = GoTo::default();
-        let s = settings();
-        let target = [2.0, -1.0, 1.0];
-        let mut pose = [0.0, 0.0, 0.0];
-        let dt = 0.02;
-        let mut reached_at = None;
-        for k in 0..3000 {
-            let (c, done) = g.command(&s, pose, target);
-            if done {
-                reached_at = Some(k as f64 * dt);
-                break;
-            }
-            s.check_command(c).unwrap();
-            let (sn, cs) = pose[2].sin_cos();
-            pose[0] += (cs * c.vx - sn * c.vy) * dt;
-            pose[1] += (sn * c.vx + cs * c.vy) * dt;
-            pose[2] += c.wz * dt;
-        }
-        let t = reached_at.expect("reached");
-        assert!(t < 20.0, "{t}");
-        assert!((pose[0] - 2.0).hypot(pose[1] + 1.0) < g.tolerance);
-        assert!(wrap(pose[2] - 1.0).abs() < g.heading_tolerance);
     }
 
     #[test]

@@ -9,6 +9,9 @@
 //! * [`episode`] — the one walk task (settle, ramp, heading hold, fall rule, eq. 9) over a [`episode::Plant`].
 //! * [`plant`] — the in-process MuJoCo plant (servo model, latency, backlash, pushes).
 //! * [`randomization`] — a run's domain-randomization draw.
+//! * [`course`] — courses for a commanded walk: scripted commands, waypoints, random commands.
+//! * [`goto`] — the go-to-target controller that walks to a waypoint, steering on the heading
+//!   averaged over a gait period.
 //! * [`film`] — a trial filmed for a replay: the visible geometry and the bodies' poses.
 //! * [`video`] — a filmed trial drawn again by MuJoCo's offscreen renderer, frame by frame.
 //! * [`batch`] — parallel batch evaluation over all cores, bit-identical for any thread count.
@@ -31,6 +34,7 @@ pub mod course;
 pub mod episode;
 pub mod experiment;
 pub mod film;
+pub mod goto;
 pub mod noise;
 pub mod plant;
 pub mod randomization;

@@ -5,6 +5,12 @@
 //! the largest value whose trials all stay up gives the term, and the speed measured at it
 //! becomes the walk's range (what the full command achieves). The straight walk's own speed is
 //! the forward range.
+//!
+//! Each candidate measured is appended to a progress journal ([`Journal`]: the configuration on
+//! its first line, then one candidate a line), so an interrupted run resumes: the candidates the
+//! journal holds are read back instead of measured again, in the order they were measured (the
+//! measurements are deterministic, so the run that resumes asks for the same candidates in the
+//! same order and writes the same file as one that was never interrupted).
 
 use crate::protocol::ProtocolSpec;
 use crate::walks::{load_gait, load_robot};
@@ -13,6 +19,8 @@ use gait::omni::{Command, OmniFile, OmniSettings, OmniWalk, Range};
 use serde::{Deserialize, Serialize};
 use sim::Evaluator;
 use sim::course::{GoTo, Step};
+use std::io::Write;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 /// What `omni learn` measures with.
@@ -66,6 +74,124 @@ pub struct Trial {
     pub stride: Option<f64>,
 }
 
+/// A candidate measured earlier, as the progress journal holds it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Measured {
+    /// The term.
+    pub term: String,
+    /// The candidate scale.
+    pub value: f64,
+    /// Mean achieved (vx, vy, wz).
+    pub achieved: [f64; 3],
+    /// Trials that fell.
+    pub falls: usize,
+    /// The stride stepping in place while turning.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stride: Option<f64>,
+}
+
+impl Measured {
+    fn of(t: &Trial) -> Measured {
+        Measured {
+            term: t.term.into(),
+            value: t.value,
+            achieved: t.achieved,
+            falls: t.falls,
+            stride: t.stride,
+        }
+    }
+}
+
+/// The progress journal of one `omni learn` run (JSON lines): the configuration, then each
+/// candidate measured, appended and flushed as it is measured.
+pub struct Journal {
+    path: PathBuf,
+    file: std::fs::File,
+}
+
+impl Journal {
+    /// The journal that belongs to the omni walk file `out`: `out` with the extension
+    /// `.progress.jsonl` (`omni.json` → `omni.progress.jsonl`).
+    pub fn path_for(out: &Path) -> PathBuf {
+        out.with_extension("progress.jsonl")
+    }
+
+    /// Starts a journal at `path` for `config` (replacing an old one).
+    pub fn start(path: &Path, config: &LearnConfig) -> Result<Journal> {
+        let mut file =
+            std::fs::File::create(path).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+        writeln!(file, "{}", serde_json::to_string(&Self::key(config))?)?;
+        Ok(Journal {
+            path: path.into(),
+            file,
+        })
+    }
+
+    /// Opens the journal at `path` to resume `config`: the candidates it holds (a last line cut
+    /// short by an interruption is dropped). Refused when it is missing or was written for
+    /// another configuration (the thread count aside: the measurements do not depend on it).
+    pub fn resume(path: &Path, config: &LearnConfig) -> Result<(Journal, Vec<Measured>)> {
+        let text = std::fs::read_to_string(path).map_err(|e| {
+            anyhow::anyhow!(
+                "--resume: no progress journal to resume at {} ({e}); run without --resume",
+                path.display()
+            )
+        })?;
+        let mut lines = text.split_inclusive('\n');
+        let first = lines.next().unwrap_or("");
+        let head: serde_json::Value = serde_json::from_str(first.trim_end()).map_err(|_| {
+            anyhow::anyhow!("{}: line 1: not an omni learn journal", path.display())
+        })?;
+        if head != Self::key(config) {
+            bail!(
+                "--resume: {} was written for another configuration ({head}); run without \
+                 --resume to start again",
+                path.display()
+            );
+        }
+        let mut kept = format!("{}\n", first.trim_end());
+        let mut done = Vec::new();
+        for line in lines {
+            // A line cut short by an interruption ends what can be read back.
+            match serde_json::from_str::<Measured>(line.trim_end()) {
+                Ok(m) if line.ends_with('\n') => {
+                    done.push(m);
+                    kept.push_str(line);
+                }
+                _ => break,
+            }
+        }
+        crate::write_atomic(path, &kept)?;
+        let file = std::fs::OpenOptions::new()
+            .append(true)
+            .open(path)
+            .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+        Ok((
+            Journal {
+                path: path.into(),
+                file,
+            },
+            done,
+        ))
+    }
+
+    /// Appends one candidate.
+    pub fn record(&mut self, t: &Trial) -> Result<()> {
+        writeln!(self.file, "{}", serde_json::to_string(&Measured::of(t))?)
+            .and_then(|_| self.file.flush())
+            .map_err(|e| anyhow::anyhow!("{}: {e}", self.path.display()))
+    }
+
+    /// What must match for a journal to be resumed: the configuration without its threads.
+    fn key(config: &LearnConfig) -> serde_json::Value {
+        let mut v = serde_json::to_value(config).expect("plain data");
+        if let Some(o) = v.as_object_mut() {
+            o.remove("threads");
+        }
+        v
+    }
+}
+
 /// Candidate values of each term (the backward ones: b, the negated stride at full backward
 /// speed; 0 steps with no swing, which already walks backwards on the robots here).
 const BACKWARD: [f64; 5] = [0.6, 0.4, 0.2, 0.1, 0.0];
@@ -78,10 +204,13 @@ const TURN_STRIDE_ZERO: [f64; 2] = [0.25, 0.5];
 /// Strides tried for stepping in place, smallest first (0: no swing).
 const STEPPING: [f64; 8] = [0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7];
 
-/// Learns an omni walk; `progress` hears of each candidate measured.
+/// Learns an omni walk; `progress` hears of each candidate measured, and whether it was read
+/// back from `earlier` (the candidates of an interrupted run, in order: each is used while it is
+/// the candidate asked for next) rather than measured.
 pub fn learn(
     config: &LearnConfig,
-    mut progress: impl FnMut(&Trial),
+    earlier: &[Measured],
+    mut progress: impl FnMut(&Trial, bool),
 ) -> Result<(OmniFile, Vec<Trial>)> {
     crate::limits::trials("--trials", config.trials)?;
     crate::limits::seconds("--seconds", config.seconds, false)?;
@@ -127,7 +256,27 @@ pub fn learn(
         accel: [100.0, 100.0, 100.0],
     };
     let mut trials = Vec::new();
+    let mut replaying = true;
     let mut measure = |term: &'static str, value: f64, settings: OmniSettings, c: Command| {
+        let stride = settings.turn_stride_zero;
+        if replaying
+            && let Some(m) = earlier.get(trials.len())
+            && m.term == term
+            && m.value == value
+            && m.stride == stride
+        {
+            let t = Trial {
+                term,
+                value,
+                achieved: m.achieved,
+                falls: m.falls,
+                stride,
+            };
+            progress(&t, true);
+            trials.push(t);
+            return t;
+        }
+        replaying = false;
         let walk = OmniWalk {
             gait: base.gait(),
             settings,
@@ -149,9 +298,9 @@ pub fn learn(
             value,
             achieved,
             falls: res.len() - up.len(),
-            stride: settings.turn_stride_zero,
+            stride,
         };
-        progress(&t);
+        progress(&t, false);
         trials.push(t);
         t
     };

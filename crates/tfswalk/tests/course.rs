@@ -123,6 +123,44 @@ fn omni_learn_measures_a_walk_that_course_accepts() {
         "--course",
         &course("mixed.toml"),
     ]);
+    // Interrupted after five candidates, in the middle of writing the sixth: --resume reads the
+    // five back, measures the rest and writes the same file.
+    let journal = dir.join("omni.progress.jsonl");
+    let whole = std::fs::read_to_string(&journal).unwrap();
+    let lines: Vec<&str> = whole.lines().collect();
+    assert!(lines.len() > 8, "{whole}");
+    let cut = format!("{}\n{}", lines[..6].join("\n"), &lines[6][..10]);
+    std::fs::write(&journal, cut).unwrap();
+    let first = std::fs::read_to_string(&out).unwrap();
+    std::fs::remove_file(&out).unwrap();
+    let mut args = vec![
+        "omni",
+        "learn",
+        "--robot",
+        "nao",
+        "--trials",
+        "2",
+        "--seconds",
+        "4",
+        "--out",
+        out.to_str().unwrap(),
+        "--resume",
+    ];
+    let o = tfswalk(&args);
+    let text = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{text}");
+    assert!(text.contains("5 candidates measured before"), "{text}");
+    assert_eq!(text.matches("(from the journal)").count(), 5, "{text}");
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), first);
+    assert_eq!(std::fs::read_to_string(&journal).unwrap(), whole);
+    // Another configuration is refused, naming the journal.
+    args[5] = "3";
+    let o = tfswalk(&args);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("another configuration"),
+        "{err}"
+    );
 }
 
 #[test]

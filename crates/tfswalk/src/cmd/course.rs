@@ -164,9 +164,15 @@ pub struct LearnArgs {
     /// Worker threads (0 = one per core).
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
-    /// Where to write the omni walk file (JSON).
+    /// Where to write the omni walk file (JSON). Each candidate measured is also appended to a
+    /// progress journal beside it (omni.json: omni.progress.jsonl)
     #[arg(long, default_value = "omni.json")]
     pub out: PathBuf,
+    /// Continue an interrupted run of the same configuration from its progress journal: the
+    /// candidates it measured are read back, the rest measured (the file written is the same
+    /// as an uninterrupted run's)
+    #[arg(long)]
+    pub resume: bool,
     #[command(flatten)]
     pub protocol: ProtocolArgs,
 }
@@ -183,14 +189,50 @@ pub fn run_omni(c: OmniCmd) -> Result<()> {
         threads: a.threads,
         protocol: a.protocol.spec(),
     };
-    let (file, _) = study::omni::learn(&config, |t| {
-        eprintln!(
-            "{:8} {:5.2}: achieved vx {:+.3} vy {:+.3} wz {:+.3}, falls {}/{}",
-            t.term, t.value, t.achieved[0], t.achieved[1], t.achieved[2], t.falls, a.trials
+    let journal_path = study::omni::Journal::path_for(&a.out);
+    let (mut journal, earlier) = if a.resume {
+        study::omni::Journal::resume(&journal_path, &config)?
+    } else {
+        (
+            study::omni::Journal::start(&journal_path, &config)?,
+            Vec::new(),
         )
+    };
+    if a.resume {
+        eprintln!(
+            "resuming from {}: {} candidates measured before",
+            journal_path.display(),
+            earlier.len()
+        );
+    }
+    let mut failed = None;
+    let (file, _) = study::omni::learn(&config, &earlier, |t, replayed| {
+        eprintln!(
+            "{:8} {:5.2}: achieved vx {:+.3} vy {:+.3} wz {:+.3}, falls {}/{}{}",
+            t.term,
+            t.value,
+            t.achieved[0],
+            t.achieved[1],
+            t.achieved[2],
+            t.falls,
+            a.trials,
+            if replayed { " (from the journal)" } else { "" }
+        );
+        if !replayed
+            && failed.is_none()
+            && let Err(e) = journal.record(t)
+        {
+            failed = Some(e);
+        }
     })?;
+
     let text = serde_json::to_string_pretty(&file.to_json())? + "\n";
     study::write_atomic(&a.out, &text)?;
+    if let Some(e) = failed {
+        eprintln!(
+            "warning: the progress journal could not be written ({e}): --resume would measure again"
+        );
+    }
     let r = file.omni.range;
     println!(
         "wrote {}: forward {:.3} m/s, backward {:.3} m/s, sideways {:.3} m/s, turning {:.3} rad/s",
