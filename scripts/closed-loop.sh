@@ -71,7 +71,11 @@ case "$robot" in
     round --robot t1 --model xm --knee smooth --algo cmaes --sigma0 0.03 --tune-balance --no-push \
       --evals 900 --runs 3 --seed 2 --report-trials 20
     round --robot robots/t1/t1-parallel.toml --model xm --knee smooth --algo cmaes --sigma0 0.02 \
-      --tune-balance --heading-gain 0.2 --no-push --evals 900 --runs 3 --seed 3 --select 8
+      --tune-balance --heading-gain 0.2 --no-push --evals 900 --runs 3 --seed 3 --select 8 \
+      --select-trials 20
+    round --robot t1 --model xm --knee smooth --algo cmaes --sigma0 0.015 --tune-balance \
+      --heading-gain 0.2 --no-push --protocol protocols/league-mild.toml --randomize --evals 600 \
+      --runs 6 --seed 11 --select 8 --select-trials 40
     ;;
   k1)
     prev=learned:k1-open

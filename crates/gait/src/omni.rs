@@ -250,6 +250,21 @@ impl OmniSettings {
         [sx, per(c.vy, r.lateral), sw]
     }
 
+    /// The fastest turn (rad/s) played while walking forward at `vx`: the turning range, except
+    /// for a walk that turns at speed by its own differential stride (`turn_stride_fast`), which
+    /// turns at most `max(1 − u, TURN_AT_SPEED)` of its range at u = `forward_fraction(vx)` of
+    /// its forward command (its in-place terms blended with its stride fall between: the T1 at
+    /// 0.46 m/s turning 1.08 rad/s fell in 10 of 10 trials with the league's one-cycle delay,
+    /// at 0.6 rad/s in none).
+    pub fn turn_limit(&self, vx: f64) -> f64 {
+        let r = &self.range;
+        if self.turn_stride_fast.is_none() || vx <= 0.0 || r.forward <= 0.0 {
+            return r.turn;
+        }
+        let u = self.forward_fraction(vx.min(r.forward)).clamp(0.0, 1.0);
+        r.turn * (1.0 - u).max(TURN_AT_SPEED)
+    }
+
     /// The stride that steps in place at turning scale `sw`.
     pub fn stepping_stride(&self, sw: f64) -> f64 {
         match self.turn_stride_zero {
@@ -292,6 +307,10 @@ impl OmniSettings {
 /// Stopping from speed, the amplitudes stay whole until the stride's share of the way from
 /// stepping in place to the straight walk's falls below this, then lower with it.
 pub const SLOWING_SHARE: f64 = 0.1;
+
+/// A walk that turns at speed by its own differential stride turns at its full forward command
+/// at most this share of its turning range (see [`OmniSettings::turn_limit`]).
+pub const TURN_AT_SPEED: f64 = 0.25;
 
 /// The largest hip yaw amplitude of turning (rad), either way.
 pub const MAX_TURN_YAW: f64 = 0.6;
@@ -484,6 +503,8 @@ impl Player {
             let most = self.walk.settings.accel[i] * half;
             out[i] = a[i] + (g[i] - a[i]).clamp(-most, most);
         }
+        let turn = self.walk.settings.turn_limit(out[0]);
+        out[2] = out[2].clamp(-turn, turn);
         self.active = Command::from_array(out);
     }
 }
@@ -649,6 +670,44 @@ mod tests {
         // Halfway: half the yaw.
         let half = w.targets(t, [0.75, 0.0, 1.0], 1.0);
         assert!((half[ly] - 0.5 * still[ly]).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_walk_that_turns_at_speed_by_its_stride_plays_less_turning_the_faster_it_walks() {
+        let mut w = walk();
+        // Without a fast turning stride, the whole range at any speed.
+        let s = w.settings;
+        assert_eq!(s.turn_limit(0.3), s.range.turn);
+        w.settings.turn_stride_fast = Some(0.3);
+        let s = w.settings;
+        assert_eq!(s.turn_limit(0.0), s.range.turn);
+        assert_eq!(s.turn_limit(-0.1), s.range.turn);
+        assert!((s.turn_limit(0.3) - TURN_AT_SPEED * s.range.turn).abs() < 1e-12);
+        let u = s.forward_fraction(0.08);
+        assert!((s.turn_limit(0.08) - (1.0 - u) * s.range.turn).abs() < 1e-12);
+        // The player plays the limit, and the whole turn again once it has stopped walking.
+        let mut p = Player::new(w);
+        let full = Command {
+            vx: 0.3,
+            vy: 0.0,
+            wz: -0.8,
+        };
+        p.command(full).unwrap();
+        let mut t = 0.0;
+        while t < 6.0 {
+            p.targets(t);
+            let a = p.active();
+            assert!(a.wz.abs() <= s.turn_limit(a.vx) + 1e-12, "{a:?}");
+            t += 0.01;
+        }
+        assert_eq!(p.active().vx, 0.3);
+        assert!((p.active().wz + TURN_AT_SPEED * 0.8).abs() < 1e-12);
+        p.command(Command { vx: 0.0, ..full }).unwrap();
+        while t < 12.0 {
+            p.targets(t);
+            t += 0.01;
+        }
+        assert_eq!(p.active().wz, -0.8);
     }
 
     #[test]

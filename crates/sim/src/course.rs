@@ -576,29 +576,8 @@ pub fn run_course<P: Plant>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use gait::omni::Range;
+    use crate::goto::tests::settings;
     use std::f64::consts::PI;
-
-    fn settings() -> OmniSettings {
-        OmniSettings {
-            range: Range {
-                forward: 0.4,
-                backward: 0.2,
-                lateral: 0.1,
-                turn: 0.6,
-            },
-            stride_zero: 0.0,
-            backward_stride: 1.0,
-            lateral_roll: 0.1,
-            turn_stride: 0.5,
-            turn_stride_zero: None,
-            forward_speeds: None,
-            turn_stride_fast: None,
-            turn_yaw: 0.0,
-            yaw_roll: [[0.0; 2]; 2],
-            accel: [0.5, 0.5, 2.0],
-        }
-    }
 
     #[test]
     fn a_course_file_parses_and_bad_fields_are_named() {

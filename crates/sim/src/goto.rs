@@ -265,11 +265,12 @@ impl GoTo {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use gait::omni::Range;
 
-    fn settings() -> OmniSettings {
+    /// A small walk's settings that sidesteps, for the tests here and the course's.
+    pub(crate) fn settings() -> OmniSettings {
         OmniSettings {
             range: Range {
                 forward: 0.4,

@@ -201,8 +201,39 @@ const TURN: [f64; 6] = [1.0, 0.75, 0.5, 0.25, 0.15, 0.1];
 const TURN_YAW: [f64; 8] = [0.3, 0.25, 0.2, 0.175, 0.15, 0.125, 0.1, 0.05];
 /// Strides of stepping in place while turning by hip yaw, besides the walk's own (those above it).
 const TURN_STRIDE_ZERO: [f64; 2] = [0.25, 0.5];
+/// The least sideways speed (m/s) a sidestep must reach each way to count.
+const MIN_SIDESTEP: f64 = 0.02;
+/// The least turning rate (rad/s) a turning candidate must reach each way to count.
+const MIN_TURN: f64 = 0.02;
 /// Strides tried for stepping in place, smallest first (0: no swing).
 const STEPPING: [f64; 8] = [0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7];
+
+/// Measures candidate `value` of `term` (settings `set`) under the full command +1 and then −1
+/// along command component `axis`: both, when every trial of each stays up and they move
+/// opposite ways, each at least `least` (m/s or rad/s) along it.
+fn both_ways(
+    measure: &mut dyn FnMut(&'static str, f64, OmniSettings, Command) -> Trial,
+    term: &'static str,
+    value: f64,
+    set: OmniSettings,
+    axis: usize,
+    least: f64,
+) -> Option<(Trial, Trial)> {
+    let unit = |sign: f64| {
+        let mut c = [0.0; 3];
+        c[axis] = sign;
+        Command::from_array(c)
+    };
+    let left = measure(term, value, set, unit(1.0));
+    if left.falls > 0 || left.achieved[axis].abs() < least {
+        return None;
+    }
+    let right = measure(term, value, set, unit(-1.0));
+    (right.falls == 0
+        && right.achieved[axis] * left.achieved[axis] < 0.0
+        && right.achieved[axis].abs() >= least)
+        .then_some((left, right))
+}
 
 /// Learns an omni walk; `progress` hears of each candidate measured, and whether it was read
 /// back from `earlier` (the candidates of an interrupted run, in order: each is used while it is
@@ -403,17 +434,26 @@ pub fn learn(
         [-1.0, 0.0, 0.0],
         |t| t.achieved[0] < 0.0,
     );
-    let side = largest(
-        &mut measure,
-        "lateral",
-        &LATERAL,
-        |s, l| OmniSettings {
+    // Sidestepping: the largest hip roll whose trials all stay up stepping either way and move
+    // at least MIN_SIDESTEP each way (opposite ways), at the slower way's speed (a sidestep
+    // measured one way only gave the T1 a range of 0.008 m/s whose other way fell in the
+    // league server).
+    let mut side = None;
+    for l in LATERAL {
+        let set = OmniSettings {
             lateral_roll: l,
-            ..s
-        },
-        [0.0, 1.0, 0.0],
-        |t| t.achieved[1].abs() > 0.005,
-    );
+            ..unit
+        };
+        let Some((left, right)) = both_ways(&mut measure, "lateral", l, set, 1, MIN_SIDESTEP)
+        else {
+            continue;
+        };
+        let speed = left.achieved[1].abs().min(right.achieved[1].abs());
+        let mut t = left;
+        t.achieved[1] = speed.copysign(left.achieved[1]);
+        side = Some(t);
+        break;
+    }
     // Turning: by hip yaw where the robot has hip yaw joints — at each stride of stepping while
     // turning, the largest amplitude whose trials all stay up turning either way; the fastest of
     // those (the slower way's rate) — else (or when every one falls) by the differential stride.
@@ -428,14 +468,10 @@ pub fn learn(
                     turn_stride_zero: Some(zw),
                     ..unit
                 };
-                let left = measure("turn_yaw", a, set, Command::from_array([0.0, 0.0, 1.0]));
-                if left.falls > 0 || left.achieved[2].abs() <= 0.02 {
+                let Some((left, right)) = both_ways(&mut measure, "turn_yaw", a, set, 2, MIN_TURN)
+                else {
                     continue;
-                }
-                let right = measure("turn_yaw", a, set, Command::from_array([0.0, 0.0, -1.0]));
-                if right.falls > 0 || right.achieved[2] * left.achieved[2] >= 0.0 {
-                    continue;
-                }
+                };
                 // As turning counter-clockwise at the slower way's rate: the amplitude's sign
                 // the one that turns that way at +1.
                 let rate = left.achieved[2].abs().min(right.achieved[2].abs());

@@ -88,7 +88,7 @@ fn every_shipped_course_parses_and_plays() {
 fn omni_learn_measures_a_walk_that_course_accepts() {
     let dir = tmp("learn");
     let out = dir.join("omni.json");
-    let text = ok(&[
+    let mut args = vec![
         "omni",
         "learn",
         "--robot",
@@ -99,7 +99,8 @@ fn omni_learn_measures_a_walk_that_course_accepts() {
         "4",
         "--out",
         out.to_str().unwrap(),
-    ]);
+    ];
+    let text = ok(&args);
     assert!(text.contains("forward"), "{text}");
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
@@ -133,19 +134,7 @@ fn omni_learn_measures_a_walk_that_course_accepts() {
     std::fs::write(&journal, cut).unwrap();
     let first = std::fs::read_to_string(&out).unwrap();
     std::fs::remove_file(&out).unwrap();
-    let mut args = vec![
-        "omni",
-        "learn",
-        "--robot",
-        "nao",
-        "--trials",
-        "2",
-        "--seconds",
-        "4",
-        "--out",
-        out.to_str().unwrap(),
-        "--resume",
-    ];
+    args.push("--resume");
     let o = tfswalk(&args);
     let text = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{text}");
