@@ -21,7 +21,8 @@ fn read(p: &Path) -> String {
 
 /// `tfswalk evaluate --robot R --gait learned:R --trials 4 --seed 1 --json` before the move (the
 /// Nao's since its SimSpark calibration of 2026-12-16; the Robonova-I's, the T1's and the K1's
-/// since their closed-loop walks of 2026-12-17, the open-loop ones they replaced as
+/// since their closed-loop walks of 2026-12-17 — the T1's since its fourth round, that day's
+/// last, with the paper's pushes one trial of four falls — the open-loop ones they replaced as
 /// `learned:robonova-open`, `learned:t1-open` and `learned:k1-open`), and
 /// the Robonova-I's walk at 60 % under randomization (`--seed 2 --scale 0.6 --randomize`).
 const PINNED: [(&str, &str); 8] = [
@@ -39,7 +40,7 @@ const PINNED: [(&str, &str); 8] = [
     ),
     (
         "t1",
-        r#"{"trials":4,"x_mean":18.399742711146672,"x_sd":0.12375445855181127,"y_abs_mean":0.583880326552404,"y_abs_sd":0.4997542638005748,"time_mean":20.0,"time_sd":0.0,"falls":0,"fitness_mean":19.81586238459427}"#,
+        r#"{"trials":4,"x_mean":18.98259529048386,"x_sd":0.5832726733699247,"y_abs_mean":0.7256458046797283,"y_abs_sd":0.3409496030572926,"time_mean":19.64,"time_sd":0.7200000000000006,"falls":1,"fitness_mean":7.720949485804132}"#,
     ),
     (
         "t1-open",
