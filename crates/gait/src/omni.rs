@@ -42,7 +42,10 @@
 //! way from stepping in place to the straight walk's over [`SLOWING_SHARE`] (capped at 1): a walk
 //! at speed first slows its stride with its legs swinging whole, then lowers them as it comes to
 //! stepping in place (lowering them at speed threw the T1 forward in 5 of 5 trials stopping from
-//! full speed) — and a new command raises them again.
+//! full speed) — and a new command raises them again. A walk with `turn_stride_fast` (its
+//! turning at speed a stride of its own) plays turning and sidestep at speed at most
+//! max(1 − u, [`TURN_AT_SPEED`]) of their ranges, u the forward command's share
+//! ([`OmniSettings::turn_limit`]): its in-place terms are measured stepping in place.
 
 use crate::model::Param;
 use crate::tfs::{Gait, GaitJoint, JointTargets};
