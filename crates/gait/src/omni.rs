@@ -520,10 +520,10 @@ impl Player {
             let most = self.walk.settings.accel[i] * half;
             out[i] = a[i] + (g[i] - a[i]).clamp(-most, most);
         }
-        let (side, turn) = (
-            self.walk.settings.lateral_limit(out[0]),
-            self.walk.settings.turn_limit(out[0]),
-        );
+        // The in-place terms' limits at the new forward speed (turn_limit, lateral_limit).
+        let set = &self.walk.settings;
+        let share = set.in_place_share(out[0]);
+        let (side, turn) = (set.range.lateral * share, set.range.turn * share);
         out[1] = out[1].clamp(-side, side);
         out[2] = out[2].clamp(-turn, turn);
         self.active = Command::from_array(out);

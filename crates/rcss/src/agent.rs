@@ -211,12 +211,7 @@ impl<'r> Agent<'r> {
                 .settling_targets(&self.rest, self.ticks as f64 * CYCLE)
         } else {
             if let Some(goal) = self.goal {
-                if self.steering.is_empty() {
-                    let (p, q) = self.session.torso()?;
-                    let t = self.ticks as f64 * CYCLE;
-                    self.steering
-                        .observe(t, [p[0], p[1], gait::steer::yaw_of(q)]);
-                }
+                // The steering has seen every cycle since joining (the settling ones at least).
                 let settings = &self.player.walk().settings;
                 let (c, done) = self.goto.command(settings, &mut self.steering, goal);
                 let c = if done { Command::STOP } else { c };

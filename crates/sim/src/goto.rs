@@ -100,11 +100,6 @@ impl Steering {
         self.period
     }
 
-    /// Whether no pose was recorded yet.
-    pub fn is_empty(&self) -> bool {
-        self.poses.is_empty()
-    }
-
     /// Records the pose (x, y, heading) measured at time `t` (s, increasing).
     pub fn observe(&mut self, t: f64, pose: [f64; 3]) {
         let h = match self.poses.back() {

@@ -191,20 +191,19 @@ pub fn run_omni(c: OmniCmd) -> Result<()> {
     };
     let journal_path = study::omni::Journal::path_for(&a.out);
     let (mut journal, earlier) = if a.resume {
-        study::omni::Journal::resume(&journal_path, &config)?
+        let (journal, earlier) = study::omni::Journal::resume(&journal_path, &config)?;
+        eprintln!(
+            "resuming from {}: {} candidates measured before",
+            journal_path.display(),
+            earlier.len()
+        );
+        (journal, earlier)
     } else {
         (
             study::omni::Journal::start(&journal_path, &config)?,
             Vec::new(),
         )
     };
-    if a.resume {
-        eprintln!(
-            "resuming from {}: {} candidates measured before",
-            journal_path.display(),
-            earlier.len()
-        );
-    }
     let mut failed = None;
     let (file, _) = study::omni::learn(&config, &earlier, |t, replayed| {
         eprintln!(
