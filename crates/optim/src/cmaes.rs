@@ -14,7 +14,14 @@
 //! `tolfun` (the best values of the last 10 + ⌈30 D/λ⌉ generations and the current generation's
 //! values span less than 1e−11), `tolx` (σ·max(‖p_c‖∞, max √C_ii) < 1e−11 of the box),
 //! `stagnation` (over the last 100 + 100 D^1.5/λ generations, the median of the newest 30 % of
-//! generation bests is no better than that of the oldest 30 %) and `conditioncov` (cond(C) > 1e14).
+//! generation bests is no better than that of the oldest 30 %), `conditioncov` (cond(C) > 1e14)
+//! and `tolflatfitness` (the reference's flat-fitness rule: the best value of a generation ties the
+//! value at rank ⌊0.75 λ⌋ — three quarters of the population score alike — in more than
+//! `tolflatfitness` generations in a row; the default 1 is the reference's). A walk search whose
+//! candidates all fail to hold their posture (eq. 9's punishment P2, the same −80 each) ends or
+//! restarts by it instead of spending its budget on a plateau no step can climb. An IPOP restart
+//! starts afresh: a new random mean, σ₀, the identity covariance and, with uncertainty handling,
+//! one evaluation per candidate and no measured noise (each restart measures its own).
 //!
 //! **Bound handling** (documented choice): the search runs in the box normalized to [0, 1]^D.
 //! Samples are drawn unbounded; each is evaluated at its projection onto the box, and ranked by
@@ -22,6 +29,13 @@
 //! generation's spread of values (classic: s = 1), so that points outside the box rank below their
 //! projections and the mean is pulled back without resampling, on any scale of objective.
 //! The initial mean is uniform in the box (seeded), σ₀ = 0.3 of the box width.
+//!
+//! **Initial design** (`initial_design` = N > 0, off by default; an addition beside the
+//! reference, which takes its start point from the user): the first batch of a (re)start is N
+//! points uniform in the box, and the search starts at the best of them with σ₀ — the usual
+//! remedy when no start point is known and most of the box is infeasible (seven in eight random
+//! Robonova-I walks cannot hold their posture). The design's evaluations count against the
+//! budget; a start given by [`Cmaes::start_at`] skips it.
 
 use crate::{BestSoFar, Bounds, Optimizer, Termination, sane};
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
@@ -50,6 +64,12 @@ pub struct CmaesConfig {
     pub noise_handling: NoiseHandling,
     /// UH-CMA-ES: the most evaluations averaged (median) into one candidate's value.
     pub max_evaluations: usize,
+    /// Generations in a row with flat fitness tolerated before `tolflatfitness` terminates (or
+    /// restarts) the search (active update; the reference's option of the same name).
+    pub tolflatfitness: usize,
+    /// Points of the uniform initial design each (re)start evaluates first, its best the start
+    /// mean; 0 = none (the mean uniform at random).
+    pub initial_design: usize,
 }
 
 /// Uncertainty handling for noisy objectives.
@@ -116,6 +136,8 @@ impl Default for CmaesConfig {
             update: CovarianceUpdate::Active,
             noise_handling: NoiseHandling::Off,
             max_evaluations: 10,
+            tolflatfitness: 1,
+            initial_design: 0,
         }
     }
 }
@@ -236,6 +258,12 @@ pub struct Cmaes {
     /// Why the search ended (without restarts), once it has.
     #[serde(default)]
     terminated: Option<Termination>,
+    /// Generations in a row whose fitness was flat (for `tolflatfitness`).
+    #[serde(default)]
+    flat_generations: usize,
+    /// The (re)start's initial design is still to be asked or told.
+    #[serde(default)]
+    designing: bool,
     /// UH-CMA-ES: how many of this generation's candidates were asked twice (the first ones).
     #[serde(default)]
     reevaluated: usize,
@@ -277,6 +305,8 @@ impl Cmaes {
             recent_best: Vec::new(),
             last_values: Vec::new(),
             terminated: None,
+            flat_generations: 0,
+            designing: false,
             reevaluated: 0,
             noise_level: 0.0,
             evaluations: 1.0,
@@ -296,10 +326,11 @@ impl Cmaes {
     }
 
     /// Starts the search at `x` (a point in the box) with step size `sigma` (a fraction of the box
-    /// width) instead of at a random mean with `sigma0`; IPOP restarts still start at random.
-    /// Use it to refine a known walk.
+    /// width) instead of at a random mean with `sigma0` (or an initial design's best); IPOP
+    /// restarts still start at random. Use it to refine a known walk.
     pub fn start_at(&mut self, x: &[f64], sigma: f64) {
         let n = self.bounds.dim();
+        self.designing = false;
         assert_eq!(x.len(), n, "start point dimension");
         self.mean = DVector::from_fn(n, |i, _| {
             ((x[i] - self.bounds.lo[i]) / self.bounds.width(i)).clamp(0.0, 1.0)
@@ -368,6 +399,10 @@ impl Cmaes {
         self.pc = DVector::zeros(n);
         self.gen_since_restart = 0;
         self.recent_best.clear();
+        self.flat_generations = 0;
+        self.designing = self.config.initial_design > 0;
+        self.evaluations = 1.0;
+        self.noise_level = 0.0;
     }
 
     fn to_box(&self, u: &DVector<f64>) -> Vec<f64> {
@@ -430,6 +465,9 @@ impl Cmaes {
             if hi - lo < 1e-11 {
                 return Some(Termination::TolFun);
             }
+        }
+        if self.flat_generations > self.config.tolflatfitness {
+            return Some(Termination::TolFlatFitness);
         }
         let stag = (100.0 + 100.0 * n.powf(1.5) / lambda).ceil() as usize;
         if self.gen_since_restart as usize >= stag && self.recent_best.len() >= stag {
@@ -576,6 +614,11 @@ impl Cmaes {
         }
         self.generation += 1;
         self.last_values = fitness.iter().map(|f| sane(*f)).collect();
+        if flat(&self.last_values) {
+            self.flat_generations += 1;
+        } else {
+            self.flat_generations = 0;
+        }
         if !k.reference {
             // Classic: restarts as before 2026-12-16, and no termination.
             if self.config.restarts && self.restarts < self.config.max_restarts && self.stalled() {
@@ -600,6 +643,14 @@ impl Optimizer for Cmaes {
     /// first λ_reev of them (evaluated with their own noise).
     fn ask(&mut self) -> Vec<Vec<f64>> {
         let n = self.bounds.dim();
+        self.reevaluated = 0;
+        self.repeats = 1;
+        if self.designing {
+            self.pending_u = (0..self.config.initial_design)
+                .map(|_| DVector::from_fn(n, |_, _| self.rng.random::<f64>()))
+                .collect();
+            return self.pending_u.iter().map(|u| self.to_box(u)).collect();
+        }
         self.pending_u = (0..self.k.lambda)
             .map(|_| {
                 let z = DVector::from_fn(n, |_, _| self.rng.sample::<f64, _>(StandardNormal));
@@ -607,8 +658,6 @@ impl Optimizer for Cmaes {
             })
             .collect();
         let points: Vec<Vec<f64>> = self.pending_u.iter().map(|u| self.to_box(u)).collect();
-        self.reevaluated = 0;
-        self.repeats = 1;
         if self.config.noise_handling != NoiseHandling::Uh {
             return points;
         }
@@ -684,8 +733,20 @@ impl Optimizer for Cmaes {
             let x = self.to_box(&self.pending_u[i]);
             self.best.offer(&x, sane(fitness[i]));
         }
+        if self.designing {
+            // The initial design: the search starts at its best point.
+            let best = (0..lambda)
+                .max_by(|a, b| sane(fitness[*a]).total_cmp(&sane(fitness[*b])))
+                .expect("a design of at least one point");
+            self.mean = self.pending_u[best].map(|v| v.clamp(0.0, 1.0));
+            self.designing = false;
+            self.pending_u.clear();
+            return;
+        }
+        let restarts = self.restarts;
         self.update(&fitness);
-        if self.reevaluated > 0 {
+        // A restart measures its noise afresh: the old population's measure does not adapt it.
+        if self.reevaluated > 0 && self.restarts == restarts {
             let alpha = 1.0 + 2.0 / (self.bounds.dim() as f64 + 10.0);
             let most = self.config.max_evaluations.max(1) as f64;
             if self.noise_level > 0.0 {
@@ -710,6 +771,14 @@ impl Optimizer for Cmaes {
     fn termination(&self) -> Option<Termination> {
         self.terminated
     }
+}
+
+/// The reference's flat fitness: the generation's best value (maximized) no better than the value
+/// at rank ⌊0.75 λ⌋ of the values sorted best first.
+fn flat(values: &[f64]) -> bool {
+    let mut v = values.to_vec();
+    v.sort_by(|a, b| b.total_cmp(a));
+    !v.is_empty() && v[0] <= v[(0.75 * v.len() as f64) as usize]
 }
 
 fn one_evaluation() -> f64 {
@@ -876,5 +945,83 @@ mod tests {
         // Improving bests are not stagnation.
         c.recent_best = (0..1000).map(|i| i as f64).collect();
         assert_eq!(c.criterion(), None);
+    }
+
+    #[test]
+    fn flat_fitness_terminates_after_two_flat_generations() {
+        let lambda = 8;
+        let config = CmaesConfig {
+            population: Some(lambda),
+            ..CmaesConfig::default()
+        };
+        let mut c = Cmaes::new(config, Bounds::cube(4, -1.0, 1.0), 3);
+        // Six of eight tie at the top (ranks 0..=6 would need seven): not flat.
+        let mut values = vec![-80.0; lambda];
+        values[7] = -90.0;
+        values[6] = -85.0;
+        let tell = |c: &mut Cmaes, v: &[f64]| {
+            let xs = c.ask();
+            c.tell(&xs, v);
+        };
+        tell(&mut c, &values);
+        assert_eq!(c.termination(), None);
+        assert_eq!(c.flat_generations, 0);
+        // Seven tie (rank ⌊0.75·8⌋ = 6 is among them): flat; a second flat generation ends it.
+        values[6] = -80.0;
+        tell(&mut c, &values);
+        assert_eq!(c.flat_generations, 1);
+        assert_eq!(c.termination(), None);
+        tell(&mut c, &values);
+        assert_eq!(c.termination(), Some(Termination::TolFlatFitness));
+        assert!(flat(&[3.0; 5]) && !flat(&[3.0, 2.0, 1.0, 0.0]) && !flat(&[]));
+    }
+
+    #[test]
+    fn an_initial_design_starts_the_search_at_its_best_point() {
+        let config = CmaesConfig {
+            initial_design: 20,
+            ..CmaesConfig::default()
+        };
+        let bounds = Bounds::cube(3, -2.0, 2.0);
+        let mut c = Cmaes::new(config, bounds.clone(), 4);
+        let design = c.ask();
+        assert_eq!(design.len(), 20);
+        assert!(design.iter().flatten().all(|v| (-2.0..=2.0).contains(v)));
+        let f: Vec<f64> = design.iter().map(|x| -x[0].abs()).collect();
+        c.tell(&design, &f);
+        let best = (0..20).max_by(|a, b| f[*a].total_cmp(&f[*b])).unwrap();
+        let mean = c.mean();
+        for (m, d) in mean.iter().zip(&design[best]) {
+            assert!((m - d).abs() < 1e-12, "{mean:?} vs {:?}", design[best]);
+        }
+        assert_eq!(c.best().unwrap().1, f[best]);
+        // Then CMA-ES proper: λ samples around it.
+        assert_eq!(c.ask().len(), c.population());
+        // A given start skips the design.
+        let mut c = Cmaes::new(config, bounds, 4);
+        c.start_at(&[0.5, 0.5, 0.5], 0.1);
+        assert_eq!(c.ask().len(), c.population());
+    }
+
+    #[test]
+    fn an_ipop_restart_starts_its_noise_handling_afresh() {
+        let config = CmaesConfig {
+            restarts: true,
+            noise_handling: NoiseHandling::Uh,
+            ..CmaesConfig::default()
+        };
+        let mut c = Cmaes::new(config, Bounds::cube(4, -1.0, 1.0), 5);
+        c.evaluations = 7.0;
+        c.noise_level = 0.4;
+        let lambda = c.population();
+        for _ in 0..2 {
+            let xs = c.ask();
+            let f = vec![-80.0; xs.len()];
+            c.tell(&xs, &f);
+        }
+        assert_eq!((c.restarts, c.population()), (1, 2 * lambda));
+        assert_eq!((c.evaluations, c.noise_level), (1.0, 0.0));
+        assert_eq!(c.sigma, c.config.sigma0);
+        assert_eq!(c.termination(), None);
     }
 }

@@ -79,6 +79,8 @@ pub enum Termination {
     Stagnation,
     /// The covariance matrix's condition number exceeds 1e14.
     ConditionCov,
+    /// Three quarters of the population scored alike in consecutive generations.
+    TolFlatFitness,
 }
 
 impl Termination {
@@ -89,6 +91,7 @@ impl Termination {
             Termination::TolX => "tolx",
             Termination::Stagnation => "stagnation",
             Termination::ConditionCov => "conditioncov",
+            Termination::TolFlatFitness => "tolflatfitness",
         }
     }
 }
@@ -220,6 +223,12 @@ impl OptimizerConfig {
             OptimizerConfig::Cmaes(c) => {
                 positive("sigma0", c.sigma0)?;
                 at_least("max_evaluations", c.max_evaluations, 1)?;
+                if c.initial_design > 100_000 {
+                    return Err(format!(
+                        "initial_design = {}: must be in 0..=100000",
+                        c.initial_design
+                    ));
+                }
                 if let Some(p) = c.population {
                     at_least("population", p, 2)?;
                 }

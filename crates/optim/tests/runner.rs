@@ -253,20 +253,32 @@ fn optimizer_settings_come_from_a_serde_config_with_unknown_fields_refused() {
 
 #[test]
 fn an_optimizer_that_terminates_ends_the_run_with_its_reason() {
-    // A constant objective: CMA-ES's tolfun fires after its history window.
-    let mut opt = OptimizerConfig::default_for(Algo::Cmaes).build(Bounds::cube(3, -1.0, 1.0), 2);
-    let mut state = RunState::default();
-    let r = Runner::new(1_000_000)
-        .run(
-            &mut opt,
-            &mut state,
-            |b, _| vec![1.0; b.len()],
-            &mut [],
-            &AtomicBool::new(false),
-        )
-        .unwrap();
+    let run = |objective: &dyn Fn(&[f64]) -> f64| {
+        let mut opt =
+            OptimizerConfig::default_for(Algo::Cmaes).build(Bounds::cube(3, -1.0, 1.0), 2);
+        let mut state = RunState::default();
+        let r = Runner::new(1_000_000)
+            .run(
+                &mut opt,
+                &mut state,
+                |b, _| b.iter().map(|x| objective(x)).collect(),
+                &mut [],
+                &AtomicBool::new(false),
+            )
+            .unwrap();
+        (r, state.evaluations)
+    };
+    // A constant objective: every generation is flat, and tolflatfitness fires at the second.
+    let (r, evaluations) = run(&|_| 1.0);
+    assert_eq!(
+        r,
+        StopReason::Terminated(optim::Termination::TolFlatFitness)
+    );
+    assert!(evaluations < 100, "{evaluations}");
+    // Values that differ, by less than 1e−11: tolfun fires after its history window.
+    let (r, evaluations) = run(&|x| 1.0 + 1e-13 * x[0]);
     assert_eq!(r, StopReason::Terminated(optim::Termination::TolFun));
-    assert!(state.evaluations < 1000, "{}", state.evaluations);
+    assert!(evaluations < 1000, "{evaluations}");
 }
 
 /// A standard normal draw for evaluation `index` (a seeded stream per index: deterministic).
@@ -339,3 +351,55 @@ fn uncertainty_handling_beats_plain_cmaes_on_a_noisy_sphere() {
 }
 const NOISE: f64 = 1.0;
 const BUDGET: usize = 6000;
+
+/// A walk-like objective over [−1, 1]^4: a plateau of equal values (a posture that cannot hold)
+/// on three quarters of the box, a noisy sphere on the rest.
+fn plateau(b: &[Vec<f64>], first: u64) -> Vec<f64> {
+    b.iter()
+        .enumerate()
+        .map(|(i, x)| {
+            if x[0] < 0.5 {
+                -80.0
+            } else {
+                let s: f64 = x.iter().map(|v| (v - 0.75).powi(2)).sum();
+                -s - 0.1 * normal_of(first + i as u64)
+            }
+        })
+        .collect()
+}
+
+#[test]
+fn an_initial_design_finds_the_feasible_corner_and_resumes_bit_for_bit() {
+    let config = OptimizerConfig::Cmaes(optim::CmaesConfig {
+        noise_handling: optim::NoiseHandling::Uh,
+        restarts: true,
+        initial_design: 16,
+        ..Default::default()
+    });
+    config.check().unwrap();
+    let bounds = Bounds::cube(4, -1.0, 1.0);
+    let never = AtomicBool::new(false);
+    let mut whole = config.build(bounds.clone(), 9);
+    let mut whole_state = RunState::default();
+    Runner::new(900)
+        .run(&mut whole, &mut whole_state, plateau, &mut [], &never)
+        .unwrap();
+    // The first batch was the design: 16 points, and the search left the plateau.
+    assert_eq!(whole_state.history[0].evaluations, 16);
+    let (_, best) = whole.best().unwrap();
+    assert!(best > -1.0, "best {best}");
+    // Interrupted after 300 evaluations, carried through JSON, resumed: the same run.
+    let mut part = config.build(bounds, 9);
+    let mut state = RunState::default();
+    Runner::new(300)
+        .run(&mut part, &mut state, plateau, &mut [], &never)
+        .unwrap();
+    let text = serde_json::to_string(&(part, state)).unwrap();
+    let (mut part, mut state): (optim::AnyOptimizer, RunState) =
+        serde_json::from_str(&text).unwrap();
+    Runner::new(900)
+        .run(&mut part, &mut state, plateau, &mut [], &never)
+        .unwrap();
+    assert_eq!(state, whole_state);
+    assert_eq!(part.best(), whole.best());
+}

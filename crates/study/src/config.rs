@@ -195,6 +195,15 @@ impl OptimizeConfig {
         self.optimizer
             .check()
             .map_err(|e| anyhow::anyhow!("optimizer.{e}"))?;
+        if let OptimizerConfig::Cmaes(c) = &self.optimizer
+            && c.initial_design > 0
+            && self.init.is_some()
+        {
+            bail!(
+                "optimizer.initial_design = {}: must be 0 with init (both choose where the search starts)",
+                c.initial_design
+            );
+        }
         if let Some(t) = &self.transfer
             && !(t.scale.is_finite() && t.scale > 0.0)
         {
@@ -305,6 +314,9 @@ impl OptimizeConfig {
             }
             if c.restarts {
                 s += " --ipop";
+            }
+            if c.initial_design > 0 {
+                s += &format!(" --initial-design {}", c.initial_design);
             }
             if c.noise_handling == optim::NoiseHandling::Uh {
                 s += &format!(

@@ -353,6 +353,9 @@ fn uh_cmaes_and_a_racing_selection_run_from_the_command_line_and_are_recorded() 
         "uh",
         "--max-evaluations",
         "3",
+        "--ipop",
+        "--initial-design",
+        "8",
         "--model",
         "am",
         "--evals",
@@ -377,13 +380,18 @@ fn uh_cmaes_and_a_racing_selection_run_from_the_command_line_and_are_recorded() 
     let config: serde_json::Value = serde_json::from_str(&read(&run.join("config.json"))).unwrap();
     assert_eq!(config["optimizer"]["noise_handling"], "uh");
     assert_eq!(config["optimizer"]["max_evaluations"], 3);
+    assert_eq!(config["optimizer"]["initial_design"], 8);
     assert_eq!(config["selection"]["method"], "racing");
+    // The initial design is the first generation: 8 walks, once each.
+    let history = read(&run.join("history.csv"));
+    let first = history.lines().nth(1).unwrap();
+    assert!(first.starts_with("1,8,"), "{first}");
     let g: serde_json::Value =
         serde_json::from_str(&read(&run.join("selected_gait.json"))).unwrap();
     assert_eq!(g["provenance"]["selection"]["method"], "racing");
     let command = g["provenance"]["command"].as_str().unwrap();
     assert!(
-        command.contains("--noise-handling uh --max-evaluations 3"),
+        command.contains("--ipop --initial-design 8 --noise-handling uh --max-evaluations 3"),
         "{command}"
     );
     // Racing: every candidate ran between 10 and 12 trials.
@@ -391,7 +399,20 @@ fn uh_cmaes_and_a_racing_selection_run_from_the_command_line_and_are_recorded() 
         let trials: usize = row.split(',').nth(1).unwrap().parse().unwrap();
         assert!((10..=12).contains(&trials), "{row}");
     }
-    let o = tfswalk(&["optimize", "--algo", "pso", "--noise-handling", "uh"]);
+    let o = tfswalk(&[
+        "optimize",
+        "--algo",
+        "cmaes",
+        "--initial-design",
+        "8",
+        "--init",
+        "learned:robonova",
+    ]);
     assert!(!o.status.success());
-    assert!(String::from_utf8_lossy(&o.stderr).contains("CMA-ES"));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("give one"));
+    for flags in [["--noise-handling", "uh"], ["--initial-design", "8"]] {
+        let o = tfswalk(&["optimize", "--algo", "pso", flags[0], flags[1]]);
+        assert!(!o.status.success());
+        assert!(String::from_utf8_lossy(&o.stderr).contains("CMA-ES"));
+    }
 }

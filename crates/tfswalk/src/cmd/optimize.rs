@@ -50,7 +50,7 @@ fn parse_servo(s: &str) -> Result<gait::SpeedServo, String> {
 }
 
 /// Flags that describe the run and so cannot be combined with `--config FILE`.
-const RUN_FLAGS: [&str; 35] = [
+const RUN_FLAGS: [&str; 36] = [
     "robot",
     "space",
     "model",
@@ -86,6 +86,7 @@ const RUN_FLAGS: [&str; 35] = [
     "max_evaluations",
     "select_method",
     "ipop",
+    "initial_design",
 ];
 
 /// `tfswalk optimize` flags.
@@ -216,6 +217,12 @@ pub struct OptimizeArgs {
     /// alike), restart with a doubled population instead of ending the run (at most 9 times).
     #[arg(long)]
     pub ipop: bool,
+    /// CMA-ES's initial design (an addition beside the reference): each start and IPOP restart
+    /// first evaluates N walks uniform in the search box and starts the search at the best of
+    /// them, instead of at one uniform random mean that, on most robots, cannot even hold its
+    /// posture; 0 = off. Not with --init, whose walk is the start.
+    #[arg(long, default_value_t = 0, value_name = "N")]
+    pub initial_design: usize,
     /// With --noise-handling uh: the most evaluations (each of --runs runs) averaged into one
     /// candidate's value.
     #[arg(long, default_value_t = 10, value_name = "N")]
@@ -302,6 +309,19 @@ impl OptimizeArgs {
             "--ipop is CMA-ES's (--algo cmaes)"
         );
         anyhow::ensure!(
+            self.initial_design == 0 || self.algo == Algo::Cmaes,
+            "--initial-design is CMA-ES's (--algo cmaes)"
+        );
+        anyhow::ensure!(
+            self.initial_design == 0 || self.init.is_none(),
+            "--initial-design and --init both choose where the search starts: give one"
+        );
+        anyhow::ensure!(
+            self.initial_design <= 100_000,
+            "--initial-design = {}: must be in 0..=100000",
+            self.initial_design
+        );
+        anyhow::ensure!(
             self.target_fitness.is_none_or(|t| !t.is_nan()),
             "--target-fitness must be a number"
         );
@@ -320,6 +340,7 @@ impl OptimizeArgs {
                 noise_handling: self.noise_handling,
                 max_evaluations: self.max_evaluations,
                 restarts: self.ipop,
+                initial_design: self.initial_design,
                 ..c
             }),
             other => other,
