@@ -208,11 +208,14 @@ const MIN_TURN: f64 = 0.02;
 /// Strides tried for stepping in place, smallest first (0: no swing).
 const STEPPING: [f64; 8] = [0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7];
 
+/// How a stage measures a candidate: `term`'s `value` under `settings`, held at command `c`.
+type Measure<'m> = dyn FnMut(&'static str, f64, OmniSettings, Command) -> Trial + 'm;
+
 /// Measures candidate `value` of `term` (settings `set`) under the full command +1 and then −1
 /// along command component `axis`: both, when every trial of each stays up and they move
 /// opposite ways, each at least `least` (m/s or rad/s) along it.
 fn both_ways(
-    measure: &mut dyn FnMut(&'static str, f64, OmniSettings, Command) -> Trial,
+    measure: &mut Measure,
     term: &'static str,
     value: f64,
     set: OmniSettings,
@@ -233,6 +236,250 @@ fn both_ways(
         && right.achieved[axis] * left.achieved[axis] < 0.0
         && right.achieved[axis].abs() >= least)
         .then_some((left, right))
+}
+
+/// The first of `candidates` (largest first) whose trials all stayed up and moved the right way
+/// (`moved`) under `command`, each set into `unit` by `set`; none: the walk has no such command
+/// (its range 0).
+fn largest(
+    measure: &mut Measure,
+    unit: OmniSettings,
+    term: &'static str,
+    candidates: &[f64],
+    set: fn(OmniSettings, f64) -> OmniSettings,
+    command: [f64; 3],
+    moved: fn(&Trial) -> bool,
+) -> Option<Trial> {
+    candidates.iter().find_map(|&v| {
+        let t = measure(term, v, set(unit, v), Command::from_array(command));
+        (t.falls == 0 && moved(&t)).then_some(t)
+    })
+}
+
+/// Provisional settings: every range 1, so a command is its scale.
+fn unit_settings(yaw_roll: [[f64; 2]; 2]) -> OmniSettings {
+    OmniSettings {
+        range: Range {
+            forward: 1.0,
+            backward: 1.0,
+            lateral: 1.0,
+            turn: 1.0,
+        },
+        stride_zero: 0.0,
+        backward_stride: 1.0,
+        lateral_roll: 0.0,
+        turn_stride: 0.0,
+        turn_stride_zero: None,
+        forward_speeds: None,
+        turn_stride_fast: None,
+        turn_yaw: 0.0,
+        yaw_roll,
+        accel: [100.0, 100.0, 100.0],
+    }
+}
+
+/// Stepping with no swing: its drift sets the stride that steps in place. A robot that falls
+/// stepping with no swing (the T1's walks) steps with the smallest stride that stays up. The
+/// stride is where the drift crosses zero between that stride and the straight walk's (`fwd`),
+/// but never below the smallest that stayed up; `None` when every stride fell.
+fn stride_zero(measure: &mut Measure, unit: OmniSettings, fwd: &Trial) -> Option<f64> {
+    let still = STEPPING.into_iter().find_map(|z| {
+        let t = measure(
+            "stepping",
+            z,
+            OmniSettings {
+                stride_zero: z,
+                ..unit
+            },
+            Command {
+                vx: 1e-9,
+                vy: 0.0,
+                wz: 0.0,
+            },
+        );
+        (t.falls == 0).then_some(t)
+    })?;
+    let (z0, v0, v1) = (still.value, still.achieved[0], fwd.achieved[0]);
+    Some(
+        (z0 + (1.0 - z0) * (-v0 / (v1 - v0)))
+            .max(if z0 > 0.0 { z0 } else { -0.9 })
+            .clamp(-0.9, 0.9),
+    )
+}
+
+/// The forward speed a quarter, half and three quarters of the way from stepping in place to
+/// the straight walk's stride: the stride for a forward command follows them (a walk that falls
+/// at one of them keeps the affine stride: `None`).
+fn forward_speeds(measure: &mut Measure, unit: OmniSettings) -> Option<[f64; 3]> {
+    let partial: Vec<Trial> = [0.25, 0.5, 0.75]
+        .into_iter()
+        .map(|u| measure("stride", u, unit, Command::from_array([u, 0.0, 0.0])))
+        .collect();
+    partial
+        .iter()
+        .all(|t| t.falls == 0)
+        .then(|| [0, 1, 2].map(|k| partial[k].achieved[0]))
+}
+
+/// Sidestepping: the largest hip roll whose trials all stay up stepping either way and move at
+/// least MIN_SIDESTEP each way (opposite ways), at the slower way's speed (a sidestep measured
+/// one way only gave the T1 a range of 0.008 m/s whose other way fell in the league server).
+fn sidestep(measure: &mut Measure, unit: OmniSettings) -> Option<Trial> {
+    LATERAL.into_iter().find_map(|l| {
+        let set = OmniSettings {
+            lateral_roll: l,
+            ..unit
+        };
+        let (left, right) = both_ways(measure, "lateral", l, set, 1, MIN_SIDESTEP)?;
+        let speed = left.achieved[1].abs().min(right.achieved[1].abs());
+        let mut t = left;
+        t.achieved[1] = speed.copysign(left.achieved[1]);
+        Some(t)
+    })
+}
+
+/// Turning by hip yaw: at each stride of stepping while turning (`zero`, then the larger of
+/// TURN_STRIDE_ZERO), the largest amplitude whose trials all stay up turning either way; the
+/// fastest of those, at the slower way's rate, as turning counter-clockwise (the amplitude's
+/// sign the one that turns that way at +1).
+fn turn_by_yaw(measure: &mut Measure, unit: OmniSettings, zero: f64) -> Option<Trial> {
+    let mut yaw: Option<(Trial, f64)> = None;
+    let strides = std::iter::once(zero).chain(TURN_STRIDE_ZERO.into_iter().filter(|z| *z > zero));
+    for zw in strides {
+        for a in TURN_YAW {
+            let set = OmniSettings {
+                turn_yaw: a,
+                turn_stride_zero: Some(zw),
+                ..unit
+            };
+            let Some((left, right)) = both_ways(measure, "turn_yaw", a, set, 2, MIN_TURN) else {
+                continue;
+            };
+            let rate = left.achieved[2].abs().min(right.achieved[2].abs());
+            let slower = if left.achieved[2].abs() == rate {
+                left
+            } else {
+                right
+            };
+            let sign = slower.achieved[2].signum();
+            let ccw = Trial {
+                value: a * left.achieved[2].signum(),
+                achieved: slower.achieved.map(|v| v * sign),
+                ..slower
+            };
+            if yaw.is_none_or(|(_, r)| rate > r) {
+                yaw = Some((ccw, rate));
+            }
+            break;
+        }
+    }
+    yaw.map(|(t, _)| t)
+}
+
+/// A turning term's value signed so that +1 turns counter-clockwise.
+fn turn_sign(t: &Trial) -> f64 {
+    t.value * t.achieved[2].signum()
+}
+
+/// Turning at speed: the in-place terms may turn a walk at full stride another way (the T1's hip
+/// yaw turns it the wrong way there), so a robot that turns in place by hip yaw (`yaw`) turns at
+/// speed by a differential stride, blended between the two with the stride. A probe of 0.05
+/// gives its rate per unit (less the straight walk's own drift, `fwd`); the candidates aim at
+/// the in-place rate, then at a half, a quarter and an eighth of it, then the probe's: the first
+/// whose trials all stay up either way and turn the right way (turning left faster than turning
+/// right); 0 when none does.
+fn turn_stride_fast(measure: &mut Measure, unit: OmniSettings, yaw: &Trial, fwd: &Trial) -> f64 {
+    let at_speed = |k: f64| OmniSettings {
+        turn_yaw: turn_sign(yaw),
+        turn_stride_zero: yaw.stride,
+        turn_stride_fast: Some(k),
+        ..unit
+    };
+    let probe = measure(
+        "turn_fast",
+        0.05,
+        at_speed(0.05),
+        Command::from_array([1.0, 0.0, 1.0]),
+    );
+    let per_unit = probe.achieved[2] - fwd.achieved[2];
+    if probe.falls > 0 || per_unit.abs() < 1e-3 {
+        return 0.0;
+    }
+    let aim = (0.05 * yaw.achieved[2].abs() / per_unit).clamp(-1.0, 1.0);
+    // Last, the probe's own stride, which stayed up.
+    for k in [aim, aim / 2.0, aim / 4.0, aim / 8.0, 0.05f64.copysign(aim)] {
+        let mut turn = |w: f64| {
+            let t = measure(
+                "turn_fast",
+                k,
+                at_speed(k),
+                Command::from_array([1.0, 0.0, w]),
+            );
+            (t.falls == 0).then_some(t.achieved[2])
+        };
+        if let Some(left) = turn(1.0)
+            && let Some(right) = turn(-1.0)
+            && left > right + 0.02
+        {
+            return k;
+        }
+    }
+    0.0
+}
+
+/// What the stages measured, from which the walk's settings follow.
+struct Terms {
+    fwd: Trial,
+    zero: f64,
+    forward_speeds: Option<[f64; 3]>,
+    back: Option<Trial>,
+    side: Option<Trial>,
+    /// Turning in place: by hip yaw (term "turn_yaw") or by the differential stride ("turn").
+    turn: Option<Trial>,
+    turn_stride_fast: Option<f64>,
+}
+
+impl Terms {
+    /// The omni settings: a term whose every candidate fell is absent, its range 0 (the walk
+    /// refuses such commands).
+    fn settings(&self, yaw_roll: [[f64; 2]; 2]) -> OmniSettings {
+        let yaw = self.turn.filter(|t| t.term == "turn_yaw");
+        let range = Range {
+            forward: self.fwd.achieved[0],
+            backward: self.back.map_or(0.0, |t| -t.achieved[0]),
+            lateral: self.side.map_or(0.0, |t| t.achieved[1].abs()),
+            turn: self.turn.map_or(0.0, |t| t.achieved[2].abs()),
+        };
+        let or_one = |v: f64| if v > 0.0 { v } else { 1.0 };
+        OmniSettings {
+            range,
+            stride_zero: self.zero,
+            forward_speeds: self.forward_speeds,
+            // Without a backward command the stride never goes below stepping in place.
+            backward_stride: self.back.map_or(-self.zero, |t| t.value),
+            lateral_roll: self.side.map_or(0.0, |t| t.value * t.achieved[1].signum()),
+            turn_stride: self
+                .turn
+                .filter(|t| t.term == "turn")
+                .map_or(0.0, |t| turn_sign(&t)),
+            turn_yaw: yaw.map_or(0.0, |t| turn_sign(&t)),
+            turn_stride_zero: yaw.and_then(|t| t.stride),
+            turn_stride_fast: self.turn_stride_fast,
+            yaw_roll: if yaw.is_some() {
+                yaw_roll
+            } else {
+                [[0.0; 2]; 2]
+            },
+            // Sideways and turning: the whole range in a second; forward and back in four (a
+            // fast walk that stops in a second falls: measured on the Nao, courses/mixed.toml
+            // fell 10 of 10 from 0.41 m/s with 0.81 m/s², 0 of 6 with 0.2 m/s²).
+            accel: [
+                range.forward / 4.0,
+                or_one(range.lateral),
+                or_one(range.turn),
+            ],
+        }
+    }
 }
 
 /// Learns an omni walk; `progress` hears of each candidate measured, and whether it was read
@@ -267,25 +514,7 @@ pub fn learn(
                 .flatten()
                 .all(|v| v.abs() <= gait::omni::MAX_YAW_ROLL)
         });
-    // Provisional settings: every range 1, so a command is its scale.
-    let unit = OmniSettings {
-        range: Range {
-            forward: 1.0,
-            backward: 1.0,
-            lateral: 1.0,
-            turn: 1.0,
-        },
-        stride_zero: 0.0,
-        backward_stride: 1.0,
-        lateral_roll: 0.0,
-        turn_stride: 0.0,
-        turn_stride_zero: None,
-        forward_speeds: None,
-        turn_stride_fast: None,
-        turn_yaw: 0.0,
-        yaw_roll: yaw_roll.unwrap_or_default(),
-        accel: [100.0, 100.0, 100.0],
-    };
+    let unit = unit_settings(yaw_roll.unwrap_or_default());
     let mut trials = Vec::new();
     let mut replaying = true;
     let mut measure = |term: &'static str, value: f64, settings: OmniSettings, c: Command| {
@@ -335,16 +564,7 @@ pub fn learn(
         trials.push(t);
         t
     };
-    let fwd = measure(
-        "forward",
-        1.0,
-        unit,
-        Command {
-            vx: 1.0,
-            vy: 0.0,
-            wz: 0.0,
-        },
-    );
+    let fwd = measure("forward", 1.0, unit, Command::from_array([1.0, 0.0, 0.0]));
     if fwd.falls > 0 || fwd.achieved[0] <= 0.0 {
         bail!(
             "{walk_name} does not walk forward steadily on {} ({} of {} trials fell, {:.3} m/s): \
@@ -355,29 +575,7 @@ pub fn learn(
             fwd.achieved[0]
         );
     }
-    // Stepping with no swing: its drift sets the stride that steps in place. A robot that falls
-    // stepping with no swing (the T1's walks) steps with the smallest stride that stays up.
-    let mut stepping = None;
-    for z in STEPPING {
-        let t = measure(
-            "stepping",
-            z,
-            OmniSettings {
-                stride_zero: z,
-                ..unit
-            },
-            Command {
-                vx: 1e-9,
-                vy: 0.0,
-                wz: 0.0,
-            },
-        );
-        if t.falls == 0 {
-            stepping = Some(t);
-            break;
-        }
-    }
-    let Some(still) = stepping else {
+    let Some(zero) = stride_zero(&mut measure, unit, &fwd) else {
         bail!(
             "{walk_name} on {}: stepping in place falls at every stride tried ({:?}, {} trials each)",
             robot.name(),
@@ -385,46 +583,14 @@ pub fn learn(
             config.trials
         );
     };
-    // Where the drift crosses zero between that stride and the straight walk's, but never a
-    // stride below the smallest that stayed up.
-    let (z0, v0, v1) = (still.value, still.achieved[0], fwd.achieved[0]);
-    let zero = (z0 + (1.0 - z0) * (-v0 / (v1 - v0)))
-        .max(if z0 > 0.0 { z0 } else { -0.9 })
-        .clamp(-0.9, 0.9);
     let unit = OmniSettings {
         stride_zero: zero,
         ..unit
     };
-    // The forward speed a quarter, half and three quarters of the way from stepping in place to
-    // the straight walk's stride: the stride for a forward command follows them (a walk that
-    // falls at one of them keeps the affine stride).
-    let partial: Vec<Trial> = [0.25, 0.5, 0.75]
-        .into_iter()
-        .map(|u| measure("stride", u, unit, Command::from_array([u, 0.0, 0.0])))
-        .collect();
-    let forward_speeds = partial
-        .iter()
-        .all(|t| t.falls == 0)
-        .then(|| [0, 1, 2].map(|k| partial[k].achieved[0]));
-    // The largest candidate whose trials all stayed up and moved the right way; none: the walk
-    // has no such command (its range 0).
-    let largest = |measure: &mut dyn FnMut(&'static str, f64, OmniSettings, Command) -> Trial,
-                   term: &'static str,
-                   candidates: &[f64],
-                   set: fn(OmniSettings, f64) -> OmniSettings,
-                   command: [f64; 3],
-                   moved: fn(&Trial) -> bool|
-     -> Option<Trial> {
-        for &v in candidates {
-            let t = measure(term, v, set(unit, v), Command::from_array(command));
-            if t.falls == 0 && moved(&t) {
-                return Some(t);
-            }
-        }
-        None
-    };
+    let forward_speeds = forward_speeds(&mut measure, unit);
     let back = largest(
         &mut measure,
+        unit,
         "backward",
         &BACKWARD,
         |s, b| OmniSettings {
@@ -434,69 +600,14 @@ pub fn learn(
         [-1.0, 0.0, 0.0],
         |t| t.achieved[0] < 0.0,
     );
-    // Sidestepping: the largest hip roll whose trials all stay up stepping either way and move
-    // at least MIN_SIDESTEP each way (opposite ways), at the slower way's speed (a sidestep
-    // measured one way only gave the T1 a range of 0.008 m/s whose other way fell in the
-    // league server).
-    let mut side = None;
-    for l in LATERAL {
-        let set = OmniSettings {
-            lateral_roll: l,
-            ..unit
-        };
-        let Some((left, right)) = both_ways(&mut measure, "lateral", l, set, 1, MIN_SIDESTEP)
-        else {
-            continue;
-        };
-        let speed = left.achieved[1].abs().min(right.achieved[1].abs());
-        let mut t = left;
-        t.achieved[1] = speed.copysign(left.achieved[1]);
-        side = Some(t);
-        break;
-    }
-    // Turning: by hip yaw where the robot has hip yaw joints — at each stride of stepping while
-    // turning, the largest amplitude whose trials all stay up turning either way; the fastest of
-    // those (the slower way's rate) — else (or when every one falls) by the differential stride.
-    let mut yaw: Option<(Trial, f64)> = None;
-    if yaw_roll.is_some() {
-        let strides =
-            std::iter::once(zero).chain(TURN_STRIDE_ZERO.into_iter().filter(|z| *z > zero));
-        for zw in strides {
-            for a in TURN_YAW {
-                let set = OmniSettings {
-                    turn_yaw: a,
-                    turn_stride_zero: Some(zw),
-                    ..unit
-                };
-                let Some((left, right)) = both_ways(&mut measure, "turn_yaw", a, set, 2, MIN_TURN)
-                else {
-                    continue;
-                };
-                // As turning counter-clockwise at the slower way's rate: the amplitude's sign
-                // the one that turns that way at +1.
-                let rate = left.achieved[2].abs().min(right.achieved[2].abs());
-                let slower = if left.achieved[2].abs() == rate {
-                    left
-                } else {
-                    right
-                };
-                let sign = slower.achieved[2].signum();
-                let ccw = Trial {
-                    value: a * left.achieved[2].signum(),
-                    achieved: slower.achieved.map(|v| v * sign),
-                    ..slower
-                };
-                if yaw.is_none_or(|(_, r)| rate > r) {
-                    yaw = Some((ccw, rate));
-                }
-                break;
-            }
-        }
-    }
-    let yaw = yaw.map(|(t, _)| t);
+    let side = sidestep(&mut measure, unit);
+    // Turning: by hip yaw where the robot has hip yaw joints, else (or when every amplitude
+    // falls) by the differential stride.
+    let yaw = yaw_roll.and_then(|_| turn_by_yaw(&mut measure, unit, zero));
     let turn = yaw.or_else(|| {
         largest(
             &mut measure,
+            unit,
             "turn",
             &TURN,
             |s, k| OmniSettings {
@@ -507,87 +618,17 @@ pub fn learn(
             |t| t.achieved[2].abs() > 0.02,
         )
     });
-    let turn_sign = |t: &Trial| t.value * t.achieved[2].signum();
-    // Turning at speed: the in-place terms may turn a walk at full stride another way (the T1's
-    // hip yaw turns it the wrong way there), so a robot that turns in place by hip yaw turns at
-    // speed by a differential stride, blended between the two with the stride. A probe of 0.05
-    // gives its rate per unit (less the straight walk's own drift); the candidates aim at the
-    // in-place rate, then at a half, a quarter and an eighth of it, then the probe's: the first
-    // whose trials all stay up either way and turn the right way (turning left faster than
-    // turning right).
-    let turn_stride_fast = yaw.map(|y| {
-        let at_speed = |k: f64| OmniSettings {
-            turn_yaw: turn_sign(&y),
-            turn_stride_zero: y.stride,
-            turn_stride_fast: Some(k),
-            ..unit
-        };
-        let probe = measure(
-            "turn_fast",
-            0.05,
-            at_speed(0.05),
-            Command::from_array([1.0, 0.0, 1.0]),
-        );
-        let per_unit = probe.achieved[2] - fwd.achieved[2];
-        if probe.falls > 0 || per_unit.abs() < 1e-3 {
-            return 0.0;
-        }
-        let aim = (0.05 * y.achieved[2].abs() / per_unit).clamp(-1.0, 1.0);
-        // Last, the probe's own stride, which stayed up.
-        for k in [aim, aim / 2.0, aim / 4.0, aim / 8.0, 0.05f64.copysign(aim)] {
-            let mut turn = |w: f64| {
-                let t = measure(
-                    "turn_fast",
-                    k,
-                    at_speed(k),
-                    Command::from_array([1.0, 0.0, w]),
-                );
-                (t.falls == 0).then_some(t.achieved[2])
-            };
-            if let Some(left) = turn(1.0)
-                && let Some(right) = turn(-1.0)
-                && left > right + 0.02
-            {
-                return k;
-            }
-        }
-        0.0
-    });
-    // A term whose every candidate fell is absent: range 0 (the walk refuses such commands).
-    let range = Range {
-        forward: fwd.achieved[0],
-        backward: back.map_or(0.0, |t| -t.achieved[0]),
-        lateral: side.map_or(0.0, |t| t.achieved[1].abs()),
-        turn: turn.map_or(0.0, |t| t.achieved[2].abs()),
-    };
-    let or_one = |v: f64| if v > 0.0 { v } else { 1.0 };
-    let settings = OmniSettings {
-        range,
-        stride_zero: zero,
+    let turn_stride_fast = yaw.map(|y| turn_stride_fast(&mut measure, unit, &y, &fwd));
+    let terms = Terms {
+        fwd,
+        zero,
         forward_speeds,
-        // Without a backward command the stride never goes below stepping in place.
-        backward_stride: back.map_or(-zero, |t| t.value),
-        lateral_roll: side.map_or(0.0, |t| t.value * t.achieved[1].signum()),
-        turn_stride: turn
-            .filter(|t| t.term == "turn")
-            .map_or(0.0, |t| turn_sign(&t)),
-        turn_yaw: yaw.map_or(0.0, |t| turn_sign(&t)),
-        turn_stride_zero: yaw.and_then(|t| t.stride),
+        back,
+        side,
+        turn,
         turn_stride_fast,
-        yaw_roll: if yaw.is_some() {
-            unit.yaw_roll
-        } else {
-            [[0.0; 2]; 2]
-        },
-        // Sideways and turning: the whole range in a second; forward and back in four (a fast
-        // walk that stops in a second falls: measured on the Nao, courses/mixed.toml fell 10 of
-        // 10 from 0.41 m/s with 0.81 m/s², 0 of 6 with 0.2 m/s²).
-        accel: [
-            range.forward / 4.0,
-            or_one(range.lateral),
-            or_one(range.turn),
-        ],
     };
+    let settings = terms.settings(unit.yaw_roll);
     settings.check().map_err(anyhow::Error::msg)?;
     let file = OmniFile {
         walk: base,
