@@ -33,9 +33,10 @@
 //! **Initial design** (`initial_design` = N > 0, off by default; an addition beside the
 //! reference, which takes its start point from the user): the first batch of a (re)start is N
 //! points uniform in the box, and the search starts at the best of them with σ₀ — the usual
-//! remedy when no start point is known and most of the box is infeasible (seven in eight random
-//! Robonova-I walks cannot hold their posture). The design's evaluations count against the
-//! budget; a start given by [`Cmaes::start_at`] skips it.
+//! remedy when no start point is known and most of the box is infeasible (of 60 random
+//! Robonova-I walks, 31 could not hold their posture and all but two of the rest fell within
+//! three seconds). The design's evaluations count against the budget; a start given by
+//! [`Cmaes::start_at`] skips it.
 
 use crate::{BestSoFar, Bounds, Optimizer, Termination, sane};
 use nalgebra::{DMatrix, DVector, SymmetricEigen};

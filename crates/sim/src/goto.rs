@@ -21,7 +21,9 @@
 //!   the sidestep's limit scaled its forward speed down to centimetres a second).
 //! * **Arriving**: within `tolerance` of the position the robot stops and turns to the heading,
 //!   and the position counts as reached while it stays within twice the tolerance (turning in
-//!   place moves a robot a little; without this the T1 circled its waypoints).
+//!   place moves a robot a little; without this the T1 circled its waypoints) — three times for
+//!   a walk that barely sidesteps (`hold`), which drifts more turning in place by hip yaw and
+//!   cannot step back to the waypoint while it turns.
 
 use gait::omni::{Command, OmniSettings};
 use std::collections::VecDeque;
@@ -56,6 +58,11 @@ pub struct GoTo {
     /// Far from the target, the robot walks forward only while it faces the target within this
     /// angle (rad), at cos(π/2 · error / angle) of its speed; beyond it, it turns first.
     pub walk_within: f64,
+    /// A walk that barely sidesteps holds a reached waypoint's position while it stays within
+    /// this many tolerances of it (a walk that sidesteps: twice): the K1 drifted 0.35 m turning
+    /// 2.4 rad in place at a slalom gate, left twice the tolerance just short of the heading,
+    /// and circled the gate instead of finishing its turn.
+    pub hold: f64,
 }
 
 impl Default for GoTo {
@@ -70,6 +77,7 @@ impl Default for GoTo {
             turn_at_speed: 0.25,
             lag_periods: 3.0,
             walk_within: std::f64::consts::FRAC_PI_4,
+            hold: 3.0,
         }
     }
 }
@@ -80,7 +88,8 @@ pub struct Steering {
     period: f64,
     /// (t, x, y, unwrapped heading), oldest first, spanning at most one period.
     poses: VecDeque<[f64; 4]>,
-    /// The waypoint whose position the robot reached and has not left by twice the tolerance:
+    /// The waypoint whose position the robot reached and has not left (by twice the tolerance,
+    /// or [`GoTo::hold`] times):
     /// only its heading is left to turn to.
     arrived: Option<[f64; 3]>,
 }
@@ -153,7 +162,8 @@ impl GoTo {
     /// The command that takes the walk remembered by `steering` to `target` (x, y, heading),
     /// within `settings`' range, and whether the target is reached. Once within `tolerance` of
     /// the target's position the robot only turns to its heading, as long as it stays within
-    /// twice the tolerance (turning in place moves a robot a little).
+    /// twice the tolerance (`hold` times, for a walk that barely sidesteps: turning in place
+    /// moves a robot).
     pub fn command(
         &self,
         settings: &OmniSettings,
@@ -162,9 +172,14 @@ impl GoTo {
     ) -> (Command, bool) {
         let pose = steering.pose();
         let dist = (target[0] - pose[0]).hypot(target[1] - pose[1]);
+        let hold = if self.sidesteps(settings) {
+            2.0
+        } else {
+            self.hold
+        };
         if dist < self.tolerance {
             steering.arrived = Some(target);
-        } else if dist > 2.0 * self.tolerance || steering.arrived != Some(target) {
+        } else if dist > hold * self.tolerance || steering.arrived != Some(target) {
             steering.arrived = None;
         }
         let arrived = steering.arrived.is_some();
@@ -177,6 +192,12 @@ impl GoTo {
             target,
         )
     }
+    /// Whether a walk sidesteps to its targets: SIDESTEP_S of its sidestep cover the position
+    /// tolerance.
+    fn sidesteps(&self, settings: &OmniSettings) -> bool {
+        settings.range.lateral * SIDESTEP_S >= self.tolerance
+    }
+
     /// The command from `pose` (x, y, heading) at `speed` (m/s) for a walk that lags `lag`
     /// seconds behind its commands; `arrived`: the target's position counts as reached.
     pub fn command_at(
@@ -201,7 +222,7 @@ impl GoTo {
         let (ex, ey) = (c * dx + s * dy, -s * dx + c * dy);
         // A walk sidesteps when SIDESTEP_S of its sidestep cover the position tolerance; one
         // that does not faces the target until it is there.
-        let sidesteps = r.lateral * SIDESTEP_S >= self.tolerance;
+        let sidesteps = self.sidesteps(settings);
         let facing = !at && (dist > self.face_beyond || !sidesteps);
         let bearing_err = wrap(dy.atan2(dx) - pose[2]);
         let (mut vx, mut vy) = (self.gain * ex, self.gain * ey);
@@ -356,6 +377,33 @@ pub(crate) mod tests {
             [0.0, 0.4, 0.0],
         );
         assert!(c.vy > 0.05 && c.wz == 0.0, "{c:?}");
+    }
+
+    #[test]
+    fn a_walk_that_barely_sidesteps_holds_a_reached_waypoint_longer() {
+        let g = GoTo::default();
+        let target = [1.0, 0.0, -1.5];
+        let mut barely = settings();
+        barely.range.lateral = 0.005;
+        for (s, hold) in [(settings(), 2.0), (barely, g.hold)] {
+            // Reached, then drifted away while turning, short of the hold and beyond it.
+            for (drift, held) in [(hold - 0.1, true), (hold + 0.1, false)] {
+                let mut steering = Steering::new(0.5);
+                steering.observe(0.0, [target[0], target[1], 1.0]);
+                let _ = g.command(&s, &mut steering, target);
+                assert_eq!(steering.arrived, Some(target));
+                let away = [target[0] - drift * g.tolerance, target[1], 1.0];
+                let mut steering_away = steering.clone();
+                steering_away.observe(0.5, away);
+                steering_away.observe(1.0, away);
+                let (c, _) = g.command(&s, &mut steering_away, target);
+                assert_eq!(steering_away.arrived.is_some(), held, "{hold} {drift}");
+                // Held: it only turns (clockwise, to −1.5 rad).
+                if held {
+                    assert!(c.vx == 0.0 && c.vy == 0.0 && c.wz < 0.0, "{c:?}");
+                }
+            }
+        }
     }
 
     #[test]

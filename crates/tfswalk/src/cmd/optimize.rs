@@ -219,8 +219,8 @@ pub struct OptimizeArgs {
     pub ipop: bool,
     /// CMA-ES's initial design (an addition beside the reference): each start and IPOP restart
     /// first evaluates N walks uniform in the search box and starts the search at the best of
-    /// them, instead of at one uniform random mean that, on most robots, cannot even hold its
-    /// posture; 0 = off. Not with --init, whose walk is the start.
+    /// them, instead of at one uniform random mean that may not even hold its posture (31 of 60
+    /// random Robonova-I walks did not); 0 = off. Not with --init, whose walk is the start.
     #[arg(long, default_value_t = 0, value_name = "N")]
     pub initial_design: usize,
     /// With --noise-handling uh: the most evaluations (each of --runs runs) averaged into one
