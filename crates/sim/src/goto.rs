@@ -192,6 +192,7 @@ impl GoTo {
             target,
         )
     }
+
     /// Whether a walk sidesteps to its targets: SIDESTEP_S of its sidestep cover the position
     /// tolerance.
     fn sidesteps(&self, settings: &OmniSettings) -> bool {
