@@ -7,6 +7,14 @@ use std::io::Write;
 use std::net::TcpListener;
 use std::time::{Duration, Instant};
 
+/// The tests that start a real server take turns: several league servers starting at once on a
+/// two-core machine made one refuse its agent ("unknown model, duplicate number or full team")
+/// now and then.
+fn one_server_at_a_time() -> std::sync::MutexGuard<'static, ()> {
+    static TURN: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    TURN.lock().unwrap_or_else(|e| e.into_inner())
+}
+
 /// The league robot and server are installed by scripts/setup-rcss.sh; without them this test
 /// fails loudly instead of passing silently.
 fn t1() -> Robot {
@@ -28,6 +36,7 @@ fn open_t1<'r>(robot: &'r Robot, server: &Server) -> Session<'r> {
 
 #[test]
 fn real_server_holds_a_stance_then_walks_forward_without_falling() {
+    let _turn = one_server_at_a_time();
     let robot = t1();
     let mut server = Server::start(Duration::from_secs(60)).unwrap_or_else(|e| {
         panic!("LEAGUE SERVER COULD NOT START — run scripts/setup-rcss.sh: {e}")
@@ -72,6 +81,7 @@ fn real_server_holds_a_stance_then_walks_forward_without_falling() {
 /// the server serves several monitors.
 #[test]
 fn a_trial_parks_a_ball_lying_in_its_lane() {
+    let _turn = one_server_at_a_time();
     let robot = Robot::load("k1").expect("the K1 from the league package");
     let mut server = Server::start(Duration::from_secs(60)).expect("server");
     let setup = TrialSetup::default();
@@ -109,6 +119,7 @@ fn a_trial_parks_a_ball_lying_in_its_lane() {
 /// the trial runs, the walk goes forward and stays up.
 #[test]
 fn a_heading_hold_walk_steers_from_the_servers_orientation() {
+    let _turn = one_server_at_a_time();
     let robot = t1();
     let mut server = Server::start(Duration::from_secs(60)).expect("server");
     let mut session = open_t1(&robot, &server);
@@ -133,6 +144,7 @@ fn a_heading_hold_walk_steers_from_the_servers_orientation() {
 /// in the server and stays up.
 #[test]
 fn step_timing_hears_touchdowns_from_the_perceived_kinematics() {
+    let _turn = one_server_at_a_time();
     let robot = t1();
     let mut server = Server::start(Duration::from_secs(60)).expect("server");
     let mut session = open_t1(&robot, &server);
@@ -245,6 +257,7 @@ fn effectors_are_validated_against_the_robot_before_connecting() {
 
 #[test]
 fn a_server_killed_mid_trial_is_a_clear_error_within_the_timeout_and_no_result() {
+    let _turn = one_server_at_a_time();
     let robot = t1();
     let mut server = Server::start(Duration::from_secs(60)).expect("server");
     let (agent, monitor) = (server.agent_addr(), server.monitor_addr());
@@ -296,6 +309,7 @@ fn a_server_killed_mid_trial_is_a_clear_error_within_the_timeout_and_no_result()
 /// parallel loop — exactly one cycle more, the latency `command_delay = 1` gives in process.
 #[test]
 fn the_parallel_loop_adds_exactly_one_cycle_of_latency() {
+    let _turn = one_server_at_a_time();
     let robot = t1();
     // The left shoulder pitch: it swings freely (no contact) in any posture.
     let a = &robot.actuated[robot.gait_map[gait::GaitJoint::LeftShoulderPitch.index()]
