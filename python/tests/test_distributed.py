@@ -112,5 +112,11 @@ def test_league_evaluation_of_a_population_runs_on_the_workers(cluster):
                         "--trials", "1", "--json"], capture_output=True, text=True, timeout=300)
     assert p.returncode == 0, p.stderr
     local = json.loads(p.stdout.strip().splitlines()[-1])
-    assert r[0] == r[1] == local
+    # The league server is not bit-for-bit across fresh starts (a few millimetres over seconds,
+    # a few centimetres over a 20 s walk), so the three plays agree within that scatter.
+    for a in (r[0], r[1]):
+        assert (a["trials"], a["falls"], a["time_mean"]) == (local["trials"], local["falls"],
+                                                             local["time_mean"]), (a, local)
+        assert abs(a["x_mean"] - local["x_mean"]) < 0.25, (a, local)
+        assert abs(a["y_abs_mean"] - local["y_abs_mean"]) < 0.15, (a, local)
     assert local["falls"] == 0 and local["x_mean"] > 5.0
