@@ -8,7 +8,8 @@
 # a round whose folder already holds a finished walk is skipped, so an interrupted recipe goes on
 # where it stopped (an interrupted round resumes from its checkpoint). The commands are the ones
 # documented in docs/feedback.md (Robonova-I, T1, K1) and docs/learning.md (Nao); the last round's
-# walk is the one shipped as learned:ROBOT. Budget on this project's 2-core machine: Robonova-I
+# walk is the one shipped as learned:ROBOT. The rounds race their selection as it was then
+# (`--select-method racing-se`; the default racing since 2026-12-17 also weighs falls). Budget on this project's 2-core machine: Robonova-I
 # about 15 min, T1 about 15 min, K1 about 25 min, Nao about 35 min.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -61,7 +62,7 @@ case "$robot" in
     round --robot robonova --model xm --knee smooth --algo cmaes --sigma0 0.05 \
       --balance '{"ankle_pitch":[0.1,0.02],"ankle_roll":[0.1,0.02]}' --tune-balance \
       --step-timing '{"gain":0.2}' --tune-timing --heading-gain 0.5 --evals 1200 --runs 3 \
-      --seed 11 --select 8 --select-trials 40
+      --seed 11 --select 8 --select-method racing-se --select-trials 40
     ;;
   t1)
     prev=learned:t1-open
@@ -72,10 +73,10 @@ case "$robot" in
       --evals 900 --runs 3 --seed 2 --report-trials 20
     round --robot robots/t1/t1-parallel.toml --model xm --knee smooth --algo cmaes --sigma0 0.02 \
       --tune-balance --heading-gain 0.2 --no-push --evals 900 --runs 3 --seed 3 --select 8 \
-      --select-trials 20
+      --select-method racing-se --select-trials 20
     round --robot t1 --model xm --knee smooth --algo cmaes --sigma0 0.015 --tune-balance \
       --heading-gain 0.2 --no-push --protocol protocols/league-mild.toml --randomize --evals 600 \
-      --runs 6 --seed 11 --select 8 --select-trials 40
+      --runs 6 --seed 11 --select 8 --select-method racing-se --select-trials 40
     ;;
   k1)
     prev=learned:k1-open
@@ -86,22 +87,22 @@ case "$robot" in
       --evals 900 --runs 3 --seed 2 --report-trials 20
     round --robot robots/k1/k1-parallel.toml --model xm --knee smooth --algo cmaes --sigma0 0.02 \
       --tune-balance --heading-gain 0.2 --no-push --evals 900 --runs 3 --seed 3 --select 8 \
-      --report-trials 20
+      --select-method racing-se --report-trials 20
     round --robot k1 --model xm --knee smooth --algo cmaes --sigma0 0.02 --tune-balance \
       --heading-gain 0.2 --no-push --protocol protocols/both-loops.toml --randomize --evals 900 \
-      --runs 4 --seed 4 --select 8 --report-trials 20
+      --runs 4 --seed 4 --select 8 --select-method racing-se --report-trials 20
     round --robot k1 --model xm --knee smooth --algo cmaes --sigma0 0.015 --tune-balance \
       --heading-gain 0.2 --no-push --protocol protocols/both-loops.toml --randomize --evals 600 \
-      --runs 6 --seed 5 --select 8 --select-trials 40
+      --runs 6 --seed 5 --select 8 --select-method racing-se --select-trials 40
     ;;
   nao)
     prev=experiments/nao/learned-2026-12-14.json
     round --robot nao --space experiments/nao/wide-xm-space.toml --model xm --algo cmaes \
       --evals 480 --runs 3 --seed 201 --knee smooth --heading-gain 0.2 --sigma0 0.03 --select 6 \
-      --select-trials 50
+      --select-method racing-se --select-trials 50
     round --robot nao --space experiments/nao/wide-xm-space.toml --model xm --algo cmaes \
       --evals 480 --runs 3 --seed 202 --knee smooth --heading-gain 0.2 --sigma0 0.03 --select 6 \
-      --select-trials 50
+      --select-method racing-se --select-trials 50
     ;;
 esac
 

@@ -87,7 +87,10 @@ pub enum NoiseHandling {
     /// chance moves and smooths it (c = 0.3). When the measure is positive, σ and the number of
     /// evaluations per candidate (their median is its value; at most `max_evaluations`) are
     /// multiplied by 1 + 2/(D + 10); otherwise the evaluations shrink by that factor^(−1/4), down to
-    /// one. Re-evaluated candidates are ranked by the mean of their two values.
+    /// one. Re-evaluated candidates are ranked by the mean of their two values. One change from the
+    /// reference (2026-12-17): equal values share their mean rank, where the reference ranks ties
+    /// by position; a re-evaluation that repeats its value exactly (a walk that fails its posture
+    /// check scores −80 every time) is then no rank change instead of one as large as the ties.
     Uh,
 }
 
@@ -489,6 +492,11 @@ impl Cmaes {
 
     /// The reference's rank-change measure of UH-CMA-ES: `fitness` the λ first values (maximized),
     /// `pairs` the re-evaluated candidates with their second value.
+    ///
+    /// One change from the reference: equal values share their mean rank. The reference ranks ties
+    /// by position, so a re-evaluation that returns exactly its first value (a walk that fails its
+    /// posture check scores the same constant every time) moves behind every other copy of that
+    /// value and reads as a rank change of the number of ties: noise where there is none.
     fn measure_noise(&mut self, fitness: &[f64], pairs: &[(usize, f64)]) {
         if pairs.is_empty() {
             return;
@@ -501,17 +509,13 @@ impl Cmaes {
             second[*j] = *v;
         }
         let all: Vec<f64> = fitness.iter().map(|f| sane(*f)).chain(second).collect();
-        let mut order: Vec<usize> = (0..all.len()).collect();
-        order.sort_by(|a, b| all[*b].total_cmp(&all[*a]).then(a.cmp(b)));
-        let mut rank = vec![0usize; all.len()];
-        for (r, &i) in order.iter().enumerate() {
-            rank[i] = r;
-        }
+        let rank = mean_ranks(&all);
         let theta = 0.5;
         let mut s = 0.0;
         for (j, _) in pairs {
-            let (r0, r1) = (rank[*j] as f64, rank[lam + *j] as f64);
-            let delta = r0 - r1 - (r0 - r1).signum();
+            let (r0, r1) = (rank[*j], rank[lam + *j]);
+            // |Δ| less the one move a pair always may make (none when they tie).
+            let delta = ((r0 - r1).abs() - 1.0).max(0.0);
             // The θ-percentile of the rank moves chance alone makes, from each of the two ranks.
             let limit = |own: f64, other: f64| {
                 let at = own + 1.0 - if own > other { 1.0 } else { 0.0 };
@@ -519,7 +523,7 @@ impl Cmaes {
                 percentile(moves, theta * 50.0)
             };
             let limits = 0.5 * (limit(r0, r1) + limit(r1, r0));
-            s += delta.abs() - limits.max(1.0);
+            s += delta - limits.max(1.0);
         }
         s /= pairs.len() as f64;
         self.noise_level += 0.3 * (s - self.noise_level);
@@ -782,6 +786,26 @@ fn flat(values: &[f64]) -> bool {
     !v.is_empty() && v[0] <= v[(0.75 * v.len() as f64) as usize]
 }
 
+/// Ranks of `values` (0 = the highest), equal values sharing the mean of their positions.
+fn mean_ranks(values: &[f64]) -> Vec<f64> {
+    let mut order: Vec<usize> = (0..values.len()).collect();
+    order.sort_by(|a, b| values[*b].total_cmp(&values[*a]));
+    let mut rank = vec![0.0; values.len()];
+    let mut start = 0;
+    while start < order.len() {
+        let mut end = start + 1;
+        while end < order.len() && values[order[end]] == values[order[start]] {
+            end += 1;
+        }
+        let mean = 0.5 * (start + end - 1) as f64;
+        for &i in &order[start..end] {
+            rank[i] = mean;
+        }
+        start = end;
+    }
+    rank
+}
+
 fn one_evaluation() -> f64 {
     1.0
 }
@@ -1002,6 +1026,39 @@ mod tests {
         let mut c = Cmaes::new(config, bounds, 4);
         c.start_at(&[0.5, 0.5, 0.5], 0.1);
         assert_eq!(c.ask().len(), c.population());
+    }
+
+    #[test]
+    fn equal_values_share_their_mean_rank() {
+        assert_eq!(
+            mean_ranks(&[1.0, 5.0, 1.0, 3.0, 1.0]),
+            vec![3.0, 0.0, 3.0, 1.0, 3.0]
+        );
+        assert_eq!(mean_ranks(&[2.0, 1.0]), vec![0.0, 1.0]);
+    }
+
+    #[test]
+    fn re_evaluations_that_repeat_their_values_measure_no_noise() {
+        let config = CmaesConfig {
+            noise_handling: NoiseHandling::Uh,
+            ..CmaesConfig::default()
+        };
+        let mut c = Cmaes::new(config, Bounds::cube(6, -1.0, 1.0), 3);
+        let lambda = c.population();
+        // Most of the generation fails alike (a constant score) and the re-evaluated candidates,
+        // among them, score exactly what they scored first.
+        let mut first = vec![-80.0; lambda];
+        first[lambda - 1] = 3.0;
+        first[lambda - 2] = 1.0;
+        let pairs: Vec<(usize, f64)> = (0..3).map(|j| (j, -80.0)).collect();
+        c.measure_noise(&first, &pairs);
+        assert!(c.noise_level < 0.0, "{}", c.noise_level);
+        // Re-evaluations that swap the top and the bottom are noise.
+        let mut c = Cmaes::new(config, Bounds::cube(6, -1.0, 1.0), 3);
+        let first: Vec<f64> = (0..lambda).map(|i| -(i as f64)).collect();
+        let pairs = vec![(0, -(lambda as f64)), (lambda - 1, 1.0)];
+        c.measure_noise(&first, &pairs);
+        assert!(c.noise_level > 0.0, "{}", c.noise_level);
     }
 
     #[test]

@@ -34,7 +34,7 @@ pub struct Selection {
     /// Trials per candidate and leg (racing: the most a candidate gets).
     #[serde(default = "default_select_trials")]
     pub trials: usize,
-    /// Racing (the default) or fixed trials for all.
+    /// Racing (the default), racing-se (the race of 2026-12-16) or fixed trials for all.
     #[serde(default)]
     pub method: crate::selection::SelectionMethod,
 }

@@ -218,8 +218,10 @@ impl Outputs {
             && let Some(serde_json::Value::String(cmd)) = p.get_mut("command")
         {
             *cmd += &format!(" --select {} --select-trials {}", s.candidates, s.trials);
-            if s.method == crate::selection::SelectionMethod::Fixed {
-                *cmd += " --select-method fixed";
+            match s.method {
+                crate::selection::SelectionMethod::Racing => {}
+                crate::selection::SelectionMethod::RacingSe => *cmd += " --select-method racing-se",
+                crate::selection::SelectionMethod::Fixed => *cmd += " --select-method fixed",
             }
         }
         g

@@ -32,11 +32,17 @@ pub struct Stage {
 pub enum SelectionMethod {
     /// Racing (the default): rounds of [`RACE_ROUND`] trials with the same noise draws for every
     /// candidate; after [`RACE_MIN`] trials a candidate leaves the race once the leader's paired
-    /// mean eq. 9 exceeds its own by two standard errors; the race ends when one is left or every
+    /// mean eq. 9 exceeds its own by two standard errors, unless it has fallen in fewer trials than
+    /// the leader, or not at all while some walk of the race has (since 2026-12-17: a fall is a
+    /// rare event a few trials hide); the race ends when one is left or every
     /// survivor has had `trials`. The pick: the highest mean eq. 9 among the survivors (then the
     /// fewest falls).
     #[default]
     Racing,
+    /// The race of 2026-12-16: as [`SelectionMethod::Racing`], but the two standard errors alone
+    /// decide who leaves, falls or not (what the closed-loop rounds of the shipped walks used).
+    #[serde(rename = "racing-se")]
+    RacingSe,
     /// Every candidate over exactly `trials` trials; the pick: the fewest falls, then the highest
     /// mean fitness (the stage before 2026-12-16).
     Fixed,
@@ -47,9 +53,10 @@ impl std::str::FromStr for SelectionMethod {
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         match s {
             "racing" => Ok(SelectionMethod::Racing),
+            "racing-se" => Ok(SelectionMethod::RacingSe),
             "fixed" => Ok(SelectionMethod::Fixed),
             _ => Err(format!(
-                "unknown selection method '{s}' (expected racing or fixed)"
+                "unknown selection method '{s}' (expected racing, racing-se or fixed)"
             )),
         }
     }
@@ -120,17 +127,26 @@ pub fn select(
                 "fewest falls, then highest mean fitness, over the same noise draws",
             )
         }
-        SelectionMethod::Racing => {
-            let (candidates, pick) = race(points, stage.trials, objective.legs.len(), |x, runs| {
-                objective.legs_trials(x, runs, stage.seed, SELECT_STREAM)
-            });
-            (
-                candidates,
-                pick,
+        SelectionMethod::Racing | SelectionMethod::RacingSe => {
+            let falls_count = stage.method == SelectionMethod::Racing;
+            let (candidates, pick) = race(
+                points,
+                stage.trials,
+                objective.legs.len(),
+                falls_count,
+                |x, runs| objective.legs_trials(x, runs, stage.seed, SELECT_STREAM),
+            );
+            let rule = if falls_count {
+                "racing: rounds of 5 trials over the same noise draws; a candidate leaves once the \
+                 leader's paired mean fitness is better by 2 standard errors (after 10 trials), \
+                 unless it has fallen less often than the leader, or not at all while another \
+                 walk has; the pick has the highest mean fitness among the survivors"
+            } else {
                 "racing: rounds of 5 trials over the same noise draws; a candidate leaves once the \
                  leader's paired mean fitness is better by 2 standard errors (after 10 trials); \
-                 the pick has the highest mean fitness among the survivors",
-            )
+                 the pick has the highest mean fitness among the survivors"
+            };
+            (candidates, pick, rule)
         }
     };
     let pick = &candidates[pick];
@@ -168,12 +184,14 @@ pub fn select(
 }
 
 /// A race among `points` (see [`SelectionMethod::Racing`]) of at most `trials` trials each;
-/// `run(x, runs)` plays the trials `runs` of `x` in each of the `legs` legs. Returns every
+/// `run(x, runs)` plays the trials `runs` of `x` in each of the `legs` legs; `falls_count` keeps
+/// in the race the walks that fell less ([`SelectionMethod::RacingSe`] without). Returns every
 /// candidate with its statistics over the trials it ran, and the index of the pick.
 fn race(
     points: Vec<(String, Vec<f64>)>,
     trials: usize,
     legs: usize,
+    falls_count: bool,
     run: impl Fn(&[f64], std::ops::Range<usize>) -> Vec<Vec<sim::RunResult>>,
 ) -> (Vec<Candidate>, usize) {
     let n = points.len();
@@ -211,7 +229,17 @@ fn race(
             })
             .expect("a candidate is alive");
         let lead = s[leader].clone().unwrap_or_default();
-        let others: Vec<usize> = (0..n).filter(|&c| alive[c] && c != leader).collect();
+        let falls = |c: usize| runs[c].iter().flatten().filter(|r| r.fell).count();
+        // A candidate that has fallen less often than the leader stays, and so does one that has
+        // not fallen once any walk of the race has: a fall is a rare, large loss whose absence
+        // over a few trials the leader's standard error does not see (a walk that falls in one
+        // trial of four shows no fall in ten trials one time in 18).
+        let some_fell = (0..n).any(|c| falls(c) > 0);
+        let stays =
+            |c: usize| falls_count && (falls(c) < falls(leader) || (some_fell && falls(c) == 0));
+        let others: Vec<usize> = (0..n)
+            .filter(|&c| alive[c] && c != leader && !stays(c))
+            .collect();
         for c in others {
             let own = s[c].as_deref().unwrap_or_default();
             let d: Vec<f64> = lead.iter().zip(own).map(|(a, b)| a - b).collect();
@@ -278,7 +306,7 @@ mod tests {
             ("close".to_string(), vec![9.9]),
             ("worse".to_string(), vec![5.0]),
         ];
-        let (c, pick) = race(points, 100, 1, play);
+        let (c, pick) = race(points, 100, 1, true, play);
         assert_eq!(c[pick].label, "good");
         // The clearly worse ones left at the first check (10 trials); the close one, whose
         // difference the noise hides, ran to the end beside the best.
@@ -289,8 +317,49 @@ mod tests {
     }
 
     #[test]
+    fn a_walk_that_falls_less_than_the_leader_stays_in_the_race() {
+        // "lucky" walks far in its first 10 trials and then falls in every third; "steady" walks
+        // half as far and never falls. After 10 trials the lucky one leads by far more than two
+        // standard errors, yet the steady one, with fewer falls, runs on and wins.
+        let play = |x: &[f64], runs: std::ops::Range<usize>| {
+            let r = runs
+                .map(|r| {
+                    let fell = x[0] < 0.0 || (x[0] > 0.0 && r >= RACE_MIN && r % 3 == 0);
+                    sim::RunResult {
+                        fitness: if fell {
+                            -50.0
+                        } else {
+                            10.0 + 10.0 * x[0] + 0.01 * r as f64
+                        },
+                        fell,
+                        ..sim::RunResult::empty()
+                    }
+                })
+                .collect();
+            vec![r]
+        };
+        // A third walk that falls every time: falls are a risk in this race.
+        let points = vec![
+            ("lucky".into(), vec![1.0]),
+            ("steady".into(), vec![0.0]),
+            ("faller".into(), vec![-1.0]),
+        ];
+        let (c, pick) = race(points.clone(), 30, 1, true, play);
+        assert_eq!(c[pick].label, "steady");
+        assert_eq!((c[0].stats.trials, c[1].stats.trials), (30, 30));
+        assert_eq!(c[2].stats.trials, RACE_MIN);
+        assert_eq!((c[0].stats.falls, c[1].stats.falls), (6, 0));
+        // The race of standard errors alone (racing-se) drops the steady walk at 10 trials.
+        let (c, pick) = race(points, 30, 1, false, play);
+        assert_eq!(
+            (c[pick].label.as_str(), c[1].stats.trials),
+            ("lucky", RACE_MIN)
+        );
+    }
+
+    #[test]
     fn a_race_of_one_still_measures_it() {
-        let (c, pick) = race(vec![("only".into(), vec![1.0])], 7, 1, play);
+        let (c, pick) = race(vec![("only".into(), vec![1.0])], 7, 1, true, play);
         assert_eq!((pick, c[0].stats.trials), (0, 7));
     }
 }

@@ -399,6 +399,37 @@ fn uh_cmaes_and_a_racing_selection_run_from_the_command_line_and_are_recorded() 
         let trials: usize = row.split(',').nth(1).unwrap().parse().unwrap();
         assert!((10..=12).contains(&trials), "{row}");
     }
+    // The race of 2026-12-16 by name, recorded in the pick's provenance command.
+    let se = dir.join("se");
+    ok(&[
+        "optimize",
+        "--algo",
+        "cmaes",
+        "--model",
+        "am",
+        "--evals",
+        "10",
+        "--runs",
+        "1",
+        "--report-trials",
+        "0",
+        "--select",
+        "2",
+        "--select-trials",
+        "10",
+        "--select-method",
+        "racing-se",
+        "--json",
+        "--out",
+        se.to_str().unwrap(),
+    ]);
+    let g: serde_json::Value = serde_json::from_str(&read(&se.join("selected_gait.json"))).unwrap();
+    assert_eq!(g["provenance"]["selection"]["method"], "racing-se");
+    let command = g["provenance"]["command"].as_str().unwrap();
+    assert!(command.ends_with("--select-method racing-se"), "{command}");
+    let o = tfswalk(&["optimize", "--select", "2", "--select-method", "fastest"]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("expected racing, racing-se or fixed"));
     let o = tfswalk(&[
         "optimize",
         "--algo",

@@ -249,8 +249,10 @@ pub struct OptimizeArgs {
     #[arg(long, default_value_t = 20)]
     pub select_trials: usize,
     /// How the selection stage spends its trials: racing (rounds of 5 with the same noise draws;
-    /// a candidate leaves once the leader is better by 2 standard errors) or fixed (every
-    /// candidate --select-trials trials; the pick has the fewest falls, as before 2026-12-16).
+    /// a candidate leaves once the leader is better by 2 standard errors, unless it has fallen
+    /// less often than the leader, or not at all while another walk has), racing-se (the 2
+    /// standard errors alone: the race of 2026-12-16) or fixed (every candidate --select-trials
+    /// trials; the pick has the fewest falls, as before 2026-12-16).
     #[arg(long, default_value = "racing", value_name = "METHOD")]
     pub select_method: study::selection::SelectionMethod,
     /// Transfer-aware fitness, an addition beside the paper's (off when absent): every
