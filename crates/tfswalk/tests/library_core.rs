@@ -401,28 +401,12 @@ fn uh_cmaes_and_a_racing_selection_run_from_the_command_line_and_are_recorded() 
     }
     // The race of 2026-12-16 by name, recorded in the pick's provenance command.
     let se = dir.join("se");
-    ok(&[
-        "optimize",
-        "--algo",
-        "cmaes",
-        "--model",
-        "am",
-        "--evals",
-        "10",
-        "--runs",
-        "1",
-        "--report-trials",
-        "0",
-        "--select",
-        "2",
-        "--select-trials",
-        "10",
-        "--select-method",
-        "racing-se",
-        "--json",
-        "--out",
-        se.to_str().unwrap(),
-    ]);
+    let mut args: Vec<&str> = "optimize --algo cmaes --model am --evals 10 --runs 1 \
+        --report-trials 0 --select 2 --select-trials 10 --select-method racing-se --json --out"
+        .split_whitespace()
+        .collect();
+    args.push(se.to_str().unwrap());
+    ok(&args);
     let g: serde_json::Value = serde_json::from_str(&read(&se.join("selected_gait.json"))).unwrap();
     assert_eq!(g["provenance"]["selection"]["method"], "racing-se");
     let command = g["provenance"]["command"].as_str().unwrap();
