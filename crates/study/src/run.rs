@@ -218,10 +218,8 @@ impl Outputs {
             && let Some(serde_json::Value::String(cmd)) = p.get_mut("command")
         {
             *cmd += &format!(" --select {} --select-trials {}", s.candidates, s.trials);
-            match s.method {
-                crate::selection::SelectionMethod::Racing => {}
-                crate::selection::SelectionMethod::RacingSe => *cmd += " --select-method racing-se",
-                crate::selection::SelectionMethod::Fixed => *cmd += " --select-method fixed",
+            if s.method != crate::selection::SelectionMethod::default() {
+                *cmd += &format!(" --select-method {}", s.method.name());
             }
         }
         g

@@ -48,17 +48,33 @@ pub enum SelectionMethod {
     Fixed,
 }
 
+impl SelectionMethod {
+    /// Every method, in the order the error message lists them.
+    const ALL: [SelectionMethod; 3] = [
+        SelectionMethod::Racing,
+        SelectionMethod::RacingSe,
+        SelectionMethod::Fixed,
+    ];
+
+    /// The method's name on the command line and in config files.
+    pub fn name(self) -> &'static str {
+        match self {
+            SelectionMethod::Racing => "racing",
+            SelectionMethod::RacingSe => "racing-se",
+            SelectionMethod::Fixed => "fixed",
+        }
+    }
+}
+
 impl std::str::FromStr for SelectionMethod {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        match s {
-            "racing" => Ok(SelectionMethod::Racing),
-            "racing-se" => Ok(SelectionMethod::RacingSe),
-            "fixed" => Ok(SelectionMethod::Fixed),
-            _ => Err(format!(
-                "unknown selection method '{s}' (expected racing, racing-se or fixed)"
-            )),
-        }
+        SelectionMethod::ALL
+            .into_iter()
+            .find(|m| m.name() == s)
+            .ok_or_else(|| {
+                format!("unknown selection method '{s}' (expected racing, racing-se or fixed)")
+            })
     }
 }
 
@@ -124,7 +140,7 @@ pub fn select(
             (
                 candidates,
                 pick,
-                "fewest falls, then highest mean fitness, over the same noise draws",
+                "fewest falls, then highest mean fitness, over the same noise draws".to_string(),
             )
         }
         SelectionMethod::Racing | SelectionMethod::RacingSe => {
@@ -136,16 +152,17 @@ pub fn select(
                 falls_count,
                 |x, runs| objective.legs_trials(x, runs, stage.seed, SELECT_STREAM),
             );
-            let rule = if falls_count {
-                "racing: rounds of 5 trials over the same noise draws; a candidate leaves once the \
-                 leader's paired mean fitness is better by 2 standard errors (after 10 trials), \
-                 unless it has fallen less often than the leader, or not at all while another \
-                 walk has; the pick has the highest mean fitness among the survivors"
+            let unless = if falls_count {
+                ", unless it has fallen less often than the leader, or not at all while another \
+                 walk has"
             } else {
-                "racing: rounds of 5 trials over the same noise draws; a candidate leaves once the \
-                 leader's paired mean fitness is better by 2 standard errors (after 10 trials); \
-                 the pick has the highest mean fitness among the survivors"
+                ""
             };
+            let rule = format!(
+                "racing: rounds of 5 trials over the same noise draws; a candidate leaves once the \
+                 leader's paired mean fitness is better by 2 standard errors (after 10 \
+                 trials){unless}; the pick has the highest mean fitness among the survivors"
+            );
             (candidates, pick, rule)
         }
     };
