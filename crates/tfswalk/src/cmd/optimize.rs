@@ -210,7 +210,9 @@ pub struct OptimizeArgs {
     pub cmaes_update: optim::CovarianceUpdate,
     /// CMA-ES's uncertainty handling for the noisy walk fitness: off, or uh (UH-CMA-ES: a few
     /// candidates re-evaluated each generation; when their ranks move more than chance, σ and
-    /// the evaluations averaged per candidate grow, up to --max-evaluations).
+    /// the evaluations averaged per candidate grow, up to --max-evaluations). For a walk that
+    /// does not fall from one command: --noise-handling uh --ipop --initial-design 150 --select 8
+    /// (0 falls in 50 trials on five calibrated-Nao seeds; docs/performance.md).
     #[arg(long, default_value = "off", value_name = "MODE")]
     pub noise_handling: optim::NoiseHandling,
     /// CMA-ES with IPOP restarts: when a termination criterion fires (e.g. every candidate fell
