@@ -121,6 +121,9 @@ pub struct GaitFile {
     /// The speed servo (`"speed_servo": {"speed": …, "gain": …}`, [`crate::pace`]); absent:
     /// none, as the paper.
     pub pace: Option<crate::pace::SpeedServo>,
+    /// The sidestep term (`"sidestep": {"roll": …}`, [`crate::sidestep`]); absent: none, as the
+    /// paper.
+    pub sidestep: Option<crate::sidestep::Sidestep>,
     /// Steps (half-periods) of the start-up amplitude ramp (`"startup": {"ramp_steps": N}`); the
     /// paper's 3 when absent. Part of the walk: it is what a robot plays from standing.
     pub ramp_steps: f64,
@@ -153,6 +156,8 @@ struct Wire {
     step_timing: Option<crate::timing::StepTiming>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     speed_servo: Option<crate::pace::SpeedServo>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    sidestep: Option<crate::sidestep::Sidestep>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     startup: Option<WireStartup>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -248,6 +253,7 @@ impl GaitFile {
             balance: None,
             timing: None,
             pace: None,
+            sidestep: None,
             ramp_steps: PAPER_RAMP_STEPS,
             description: None,
             provenance: None,
@@ -262,6 +268,7 @@ impl GaitFile {
         g.balance = self.balance;
         g.timing = self.timing;
         g.pace = self.pace;
+        g.sidestep = self.sidestep;
         g.startup.ramp_steps = self.ramp_steps;
         g
     }
@@ -327,6 +334,7 @@ impl GaitFile {
             balance: wire.balance,
             timing: wire.step_timing,
             pace: wire.speed_servo,
+            sidestep: wire.sidestep,
             ramp_steps: wire.startup.map_or(PAPER_RAMP_STEPS, |s| s.ramp_steps),
             description: wire.description,
             provenance: wire.provenance,
@@ -383,6 +391,7 @@ impl GaitFile {
             self.balance.map(|b| b.check()),
             self.timing.map(|t| t.check()),
             self.pace.map(|p| p.check()),
+            self.sidestep.map(|s| s.check()),
         ];
         if let Some(Err(e)) = feedback.into_iter().flatten().find(Result::is_err) {
             let (field, msg) = e.split_once(" = ").unwrap_or((&e, ""));
@@ -432,6 +441,7 @@ impl GaitFile {
             balance: self.balance,
             step_timing: self.timing,
             speed_servo: self.pace,
+            sidestep: self.sidestep,
             startup: (self.ramp_steps != PAPER_RAMP_STEPS).then_some(WireStartup {
                 ramp_steps: self.ramp_steps,
             }),

@@ -13,6 +13,7 @@
 //! * [`timing`] — step timing: the pattern's clock sped up or slowed down from foot touchdowns
 //!   (this project's).
 //! * [`pace`] — the speed servo: the stride adapted to keep a commanded speed (this project's).
+//! * [`sidestep`] — the sidestep term: hip rolls that step the walk sideways (this project's).
 //! * [`omni`] — the commanded walk: forward, backward, sideways and turning speed set a straight
 //!   walk's terms, played under changing commands with rate limits (this project's).
 //! * [`template`] — a walk without its parameter values (model, knee, heading hold, start-up).
@@ -54,6 +55,7 @@ pub mod model;
 pub mod omni;
 pub mod pace;
 pub mod preset;
+pub mod sidestep;
 pub mod space;
 pub mod steer;
 pub mod template;
@@ -65,6 +67,7 @@ pub use file::{GaitFile, GaitFileError, Transfer};
 pub use model::{Model, Param, Params};
 pub use pace::{Pace, SpeedServo};
 pub use preset::{LEARNED, PAPER_PRESET_KNEE, PRESETS, preset, preset_names};
+pub use sidestep::Sidestep;
 pub use space::{Bound, ParamError, SearchSpace};
 pub use steer::{HeadingFilter, HeadingHold};
 pub use template::WalkTemplate;

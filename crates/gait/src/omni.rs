@@ -33,24 +33,33 @@
 //!   g = (1 − cos 2πq/T)/2 rises from 0 to 1 while the leg swings and falls back while it stands:
 //!   the swing leg reaches out, the stance leg pushes the body after it. Hip roll angles are
 //!   rotations about the torso's +X on both legs (not mirrored), so both feet move the same way.
+//! * **a learned sideways walk** (`sideways`, optional): a walk of its own that steps left at
+//!   the sideways range (learned under the tracking fitness, `tfswalk optimize --command 0,vy,0
+//!   --tune-sidestep`: its pattern and its [`crate::sidestep`] term). A sideways command then
+//!   blends the joint targets: (1 − |s_y|)·(the terms above, without their sidestep) +
+//!   |s_y|·(the sideways walk, mirrored for s_y < 0: its sidestep's roll negated). The two walks
+//!   may have different periods; they are played at the same phase, which advances at the
+//!   blended period ((1 − |s_y|)·T + |s_y|·T_side), so the blend is continuous in time and in c.
 //!
 //! Every term is affine in c (vx piecewise, at 0), so the targets are continuous in c; at c = (forward, 0, 0)
 //! the walk is the straight walk, bit for bit. A [`Player`] plays a walk under changing commands:
 //! a new command is approached at step boundaries (every T/2), each component by at most its
 //! acceleration limit × T/2 per step; the zero command lowers every amplitude to the initial
 //! posture (standing) at the walk's start-up ramp rate, but not below the stride's share of the
-//! way from stepping in place to the straight walk's over [`SLOWING_SHARE`] (capped at 1): a walk
-//! at speed first slows its stride with its legs swinging whole, then lowers them as it comes to
-//! stepping in place (lowering them at speed threw the T1 forward in 5 of 5 trials stopping from
-//! full speed) — and a new command raises them again. A walk with `turn_stride_fast` (its
+//! way from stepping in place to the straight walk's (or |s_y|, the sidestep's share of its
+//! range, if larger) over [`SLOWING_SHARE`] (capped at 1): a walk at speed first slows its stride
+//! (or its sidestep) with its legs swinging whole, then lowers them as it comes to stepping in
+//! place (lowering them at speed threw the T1 forward in 5 of 5 trials stopping from full speed,
+//! and its learned sideways walk, stopping from 0.3 m/s, in 5 of 5) — and a new command raises
+//! them again. A walk with `turn_stride_fast` (its
 //! turning at speed a stride of its own) plays turning and sidestep at speed at most
 //! max(1 − u, [`TURN_AT_SPEED`]) of their ranges, u the forward command's share
 //! ([`OmniSettings::turn_limit`]): its in-place terms are measured stepping in place.
 
 use crate::model::Param;
+use crate::sidestep::Sidestep;
 use crate::tfs::{Gait, GaitJoint, JointTargets};
 use serde::{Deserialize, Serialize};
-use std::f64::consts::PI;
 
 /// A walking command.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
@@ -150,6 +159,12 @@ pub struct OmniSettings {
     pub yaw_roll: [[f64; 2]; 2],
     /// Largest change per second of the active command: (vx m/s², vy m/s², ωz rad/s²).
     pub accel: [f64; 3],
+    /// Heading hold while the walk is not told to turn (rad/s of turning per rad of heading
+    /// error, in [0, 20]; None: none): the heading the walk had when its turning command became
+    /// 0 is held by turning against the error (low-pass filtered over a period), at most
+    /// [`HOLD_SHARE`] of the turning range. A walk whose sidestep turns it holds its heading so.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub heading_gain: Option<f64>,
 }
 
 impl OmniSettings {
@@ -197,6 +212,13 @@ impl OmniSettings {
             if !(v.is_finite() && v.abs() <= max) {
                 return Err(format!("{name} = {v}: must be a number in [-{max}, {max}]"));
             }
+        }
+        if let Some(k) = self.heading_gain
+            && !(k.is_finite() && (0.0..=20.0).contains(&k))
+        {
+            return Err(format!(
+                "heading_gain = {k}: must be a number in [0, 20] (rad/s per rad)"
+            ));
         }
         for (k, v) in self.forward_speeds.iter().flatten().enumerate() {
             if !(v.is_finite() && (-100.0..=100.0).contains(v)) {
@@ -329,6 +351,9 @@ pub const SLOWING_SHARE: f64 = 0.1;
 /// [`OmniSettings::turn_limit`]).
 pub const TURN_AT_SPEED: f64 = 0.25;
 
+/// The largest share of the turning range that heading hold (`heading_gain`) uses.
+pub const HOLD_SHARE: f64 = 0.25;
+
 /// The largest hip yaw amplitude of turning (rad), either way.
 pub const MAX_TURN_YAW: f64 = 0.6;
 
@@ -350,6 +375,9 @@ pub struct OmniWalk {
     pub gait: Gait,
     /// How the command sets its terms.
     pub settings: OmniSettings,
+    /// A learned walk that steps left at `settings.range.lateral` (None: the sidestep term,
+    /// `lateral_roll`, steps sideways); see the module's documentation.
+    pub sideways: Option<Gait>,
 }
 
 impl Gait {
@@ -364,20 +392,54 @@ impl Gait {
             cmd[offset] = hip;
         }
     }
-
-    /// The sidestep's hip roll profile g of the leg whose phase is `phase` (s into its period):
-    /// 0 when its knee begins to lift, 1 half a period later, back to 0 after a period.
-    fn reach(&self, phase: f64) -> f64 {
-        let period = self.period();
-        let q = (phase - self.params.get(Param::Tau) * period).rem_euclid(period);
-        0.5 * (1.0 - (2.0 * PI * q / period).cos())
-    }
 }
 
 impl OmniWalk {
     /// The joint targets at time `t` (s since walking started) under scales `s` = (s_x, s_y,
     /// s_w) with every amplitude × `amp` (the stand/start ramp, 0..=1).
     pub fn targets(&self, t: f64, s: [f64; 3], amp: f64) -> JointTargets {
+        self.targets_steered(t, s, amp, 0.0)
+    }
+
+    /// [`Self::targets`] with the sideways walk's heading hold steering it by `steer` (its left
+    /// leg's hip swing × (1 + steer), the right's × (1 − steer), [`Gait::steer`]).
+    pub fn targets_steered(&self, t: f64, s: [f64; 3], amp: f64, steer: f64) -> JointTargets {
+        let Some(side) = self.sideways.filter(|_| s[1] != 0.0) else {
+            let (mut cmd, yaw) = self.terms(t, s, amp);
+            self.turn(t, yaw, &mut cmd);
+            return cmd;
+        };
+        let u = s[1].abs().min(1.0);
+        let (mut out, yaw) = self.terms(t, [s[0], 0.0, s[2]], amp);
+        let mut side = side;
+        if s[1] < 0.0 {
+            side.sidestep = side.sidestep.map(|st| st.mirrored());
+        }
+        let mut other = side.targets_scaled(t / self.gait.period() * side.period(), amp);
+        if steer != 0.0 {
+            side.steer(&mut other, steer);
+        }
+        for (a, b) in out.iter_mut().zip(other) {
+            *a = (1.0 - u) * *a + u * b;
+        }
+        // Turning by hip yaw whole on top: the sideways walk turns (and holds its heading) by it.
+        self.turn(t, yaw, &mut out);
+        out
+    }
+
+    /// The period (s) the pattern plays at under scales `s`: the straight walk's, or, with a
+    /// sideways walk, blended towards its period by |s_y|.
+    pub fn period(&self, s: [f64; 3]) -> f64 {
+        let t = self.gait.period();
+        match self.sideways {
+            Some(side) => t + s[1].abs().min(1.0) * (side.period() - t),
+            None => t,
+        }
+    }
+
+    /// The straight walk's terms at time `t`: stride, differential stride and the sidestep
+    /// term, and the hip yaw amplitude of turning ([`Self::turn`] plays it).
+    fn terms(&self, t: f64, s: [f64; 3], amp: f64) -> (JointTargets, f64) {
         let g = &self.gait;
         let mut cmd = g.targets_scaled(t, amp);
         let [sx, sy, sw] = s;
@@ -398,33 +460,35 @@ impl OmniWalk {
                 cmd[shoulder] *= sx;
             }
         }
-        let yaw = amp * sw * yaw_share * set.turn_yaw;
-        if sy == 0.0 && yaw == 0.0 {
-            return cmd;
-        }
-        // Each leg's swing profile g(q), which the sidestep and the yaw follow.
-        let period = g.period();
-        let profile = [t, t + period / 2.0].map(|p| g.reach(p.rem_euclid(period)));
         if sy != 0.0 {
-            for (offset, q) in [(0, profile[0]), (6, profile[1])] {
-                let d = amp * sy * set.lateral_roll * q;
-                cmd[offset + 3] += d;
-                cmd[offset + 4] -= d;
-            }
+            let step = Sidestep {
+                roll: set.lateral_roll,
+                ..Sidestep::default()
+            };
+            step.apply(g, t, amp * sy, &mut cmd);
         }
-        if yaw != 0.0 {
-            let legs = [
-                (0, GaitJoint::LeftHipYaw, profile[0]),
-                (6, GaitJoint::RightHipYaw, profile[1]),
-            ];
-            for ((offset, joint, q), [hip, ankle]) in legs.into_iter().zip(set.yaw_roll) {
-                let y = yaw * (2.0 * q - 1.0);
-                cmd[joint.index()] += y;
-                cmd[offset + 3] += hip * y;
-                cmd[offset + 4] += ankle * y;
-            }
+        (cmd, amp * sw * yaw_share * set.turn_yaw)
+    }
+
+    /// Turning by hip yaw at amplitude `yaw` (rad): each hip yaw follows its leg's swing profile
+    /// g(q) as yaw·(2g − 1), with the rolls that keep the sole in place and level.
+    fn turn(&self, t: f64, yaw: f64, cmd: &mut JointTargets) {
+        if yaw == 0.0 {
+            return;
         }
-        cmd
+        let g = &self.gait;
+        let period = g.period();
+        let profile = [t, t + period / 2.0].map(|p| g.reach(p, 0.0));
+        let legs = [
+            (0, GaitJoint::LeftHipYaw, profile[0]),
+            (6, GaitJoint::RightHipYaw, profile[1]),
+        ];
+        for ((offset, joint, q), [hip, ankle]) in legs.into_iter().zip(self.settings.yaw_roll) {
+            let y = yaw * (2.0 * q - 1.0);
+            cmd[joint.index()] += y;
+            cmd[offset + 3] += hip * y;
+            cmd[offset + 4] += ankle * y;
+        }
     }
 }
 
@@ -438,6 +502,15 @@ pub struct Player {
     amp: f64,
     step: i64,
     last_t: f64,
+    /// The pattern's clock minus `t`: with a sideways walk the phase advances at the blended
+    /// period, so the straight walk's clock runs ahead of or behind the time walked.
+    offset: f64,
+    /// Heading hold: the heading held (None: not holding), the filtered error (rad), when it was
+    /// last heard (s) and the turning it asks for (rad/s).
+    held: Option<f64>,
+    heading_error: f64,
+    heard_t: f64,
+    hold_turn: f64,
 }
 
 impl Player {
@@ -450,7 +523,40 @@ impl Player {
             amp: 0.0,
             step: 0,
             last_t: 0.0,
+            offset: 0.0,
+            held: None,
+            heading_error: 0.0,
+            heard_t: 0.0,
+            hold_turn: 0.0,
         }
+    }
+
+    /// Hears the torso's heading (rad; any fixed frame) after the targets of time `last_t`
+    /// were played: with `heading_gain`, while neither the command asked for nor the one played
+    /// turns, the walk turns against the filtered error from the heading it had when that began
+    /// (see [`OmniSettings::heading_gain`]), and a sideways walk with heading hold
+    /// ([`crate::HeadingHold`]) steers its stride against it as it was learned to; a turning
+    /// command, or standing, lets go.
+    pub fn heard_heading(&mut self, yaw: f64) {
+        let set = &self.walk.settings;
+        let side_hold = self.walk.sideways.and_then(|w| w.heading);
+        let holding = self.target.wz == 0.0 && self.active.wz == 0.0 && self.amp > 0.0;
+        if !holding || (set.heading_gain.is_none() && side_hold.is_none()) {
+            (self.held, self.heading_error, self.hold_turn) = (None, 0.0, 0.0);
+            self.heard_t = self.last_t;
+            return;
+        }
+        let dt = (self.last_t - self.heard_t).max(0.0);
+        self.heard_t = self.last_t;
+        let held = *self.held.get_or_insert(yaw);
+        let err = crate::steer::wrap(yaw - held);
+        let tau = self.walk.gait.period();
+        self.heading_error += dt / (tau + dt) * (err - self.heading_error);
+        let most = HOLD_SHARE * set.range.turn;
+        self.hold_turn = match set.heading_gain {
+            Some(gain) if set.range.turn > 0.0 => (-gain * self.heading_error).clamp(-most, most),
+            _ => 0.0,
+        };
     }
 
     /// Commands `c` from now on; refused (the previous command kept) outside the walk's range.
@@ -482,32 +588,46 @@ impl Player {
 
     /// The joint targets at time `t` (s since walking started; called with increasing `t`).
     pub fn targets(&mut self, t: f64) -> JointTargets {
-        let half = self.walk.gait.period() / 2.0;
-        let step = (t / half).floor() as i64;
-        while self.step < step {
-            self.step += 1;
-            self.advance(half);
-        }
         let dt = (t - self.last_t).max(0.0);
         self.last_t = t;
+        let period = self.walk.gait.period();
+        let played = self.walk.period(self.walk.settings.scales(self.active));
+        if played != period {
+            self.offset += dt * (period / played - 1.0);
+        }
+        let clock = t + self.offset;
+        let half = period / 2.0;
+        let step = (clock / half).floor() as i64;
+        while self.step < step {
+            self.step += 1;
+            self.advance(self.walk.period(self.walk.settings.scales(self.active)) / 2.0);
+        }
         // Lower the amplitudes for the zero command, raise them for any other. While the stride
-        // slows from walking they stay at least at its share of the way from stepping in place to
-        // the straight walk's, so a walk stops from speed by slowing down, not by lowering its
-        // legs at speed.
-        let s = self.walk.settings.scales(self.active);
+        // slows from walking (or the sidestep from stepping sideways) they stay at least at its
+        // share of the way from stepping in place to the straight walk's (or to the sideways
+        // range), so a walk stops from speed by slowing down, not by lowering its legs at speed.
+        let mut s = self.walk.settings.scales(self.active);
+        if self.hold_turn != 0.0 {
+            s[2] = (s[2] + self.hold_turn / self.walk.settings.range.turn).clamp(-1.0, 1.0);
+        }
         let stand = self.target.is_stop();
         let ramp = (self.walk.gait.startup.ramp_steps * half).max(1e-9);
         let goal = if stand { 0.0 } else { 1.0 };
         let rate = dt / ramp;
-        let slowing = (self.walk.settings.speed_share(s[0], s[2]) / SLOWING_SHARE)
-            .min(1.0)
-            .min(self.amp);
+        let moving = self.walk.settings.speed_share(s[0], s[2]).max(s[1].abs());
+        let slowing = (moving / SLOWING_SHARE).min(1.0).min(self.amp);
         self.amp = if goal > self.amp {
             (self.amp + rate).min(goal)
         } else {
             (self.amp - rate).max(goal.max(slowing))
         };
-        self.walk.targets(t, s, self.amp)
+        // The sideways walk's own heading hold, as it was learned with (crate::steer).
+        let steer = match self.walk.sideways.and_then(|w| w.heading) {
+            Some(h) if self.held.is_some() => (-h.gain * self.heading_error)
+                .clamp(-crate::steer::MAX_STEER, crate::steer::MAX_STEER),
+            _ => 0.0,
+        };
+        self.walk.targets_steered(clock, s, self.amp, steer)
     }
 
     /// One step boundary: the active command moves towards the target, each component by at most
@@ -555,7 +675,9 @@ mod tests {
                 turn_yaw: 0.2,
                 yaw_roll: [[0.5, -0.1], [0.4, -0.2]],
                 accel: [0.5, 0.5, 2.0],
+                heading_gain: None,
             },
+            sideways: None,
         }
     }
 
@@ -603,6 +725,220 @@ mod tests {
                 assert!(d < 1e-5, "component {i} at {base:?}: jump {d}");
             }
         }
+    }
+
+    /// `walk()` with a sideways walk of its own: another period, a crouch and a sidestep.
+    fn with_sideways() -> OmniWalk {
+        let mut w = walk();
+        let mut side = w.gait;
+        side.params.set(Param::T, 0.8 * w.gait.period());
+        side.params.set(Param::Oh, side.params.get(Param::Oh) - 0.1);
+        side.sidestep = Some(Sidestep {
+            roll: 0.08,
+            phase: 0.1,
+            ankle: 0.9,
+            yaw: 0.0,
+        });
+        w.sideways = Some(side);
+        w
+    }
+
+    #[test]
+    fn a_sideways_walk_is_blended_in_continuously_and_played_whole_at_the_full_command() {
+        let w = with_sideways();
+        let side = w.sideways.unwrap();
+        // Continuous in c through vy = 0 and away from it.
+        for base in [
+            Command::STOP,
+            Command {
+                vx: 0.1,
+                vy: -0.05,
+                wz: 0.3,
+            },
+        ] {
+            for dv in [1e-7, -1e-7] {
+                let mut c = base;
+                c.vy += dv;
+                let (p, q) = (
+                    w.targets(1.234, w.settings.scales(base), 1.0),
+                    w.targets(1.234, w.settings.scales(c), 1.0),
+                );
+                let d = p
+                    .iter()
+                    .zip(&q)
+                    .map(|(x, y)| (x - y).abs())
+                    .fold(0.0, f64::max);
+                assert!(d < 1e-5, "vy {dv:+e} at {base:?}: jump {d}");
+            }
+        }
+        // At s_y = ±1 it is the sideways walk (mirrored to the right) at the same phase.
+        let t = 2.0 + 0.3 * w.gait.period();
+        let ts = t / w.gait.period() * side.period();
+        assert_eq!(
+            w.targets(t, [0.0, 1.0, 0.0], 1.0),
+            side.targets_scaled(ts, 1.0)
+        );
+        let mut right = side;
+        right.sidestep = side.sidestep.map(|s| s.mirrored());
+        assert_eq!(
+            w.targets(t, [0.0, -1.0, 0.0], 1.0),
+            right.targets_scaled(ts, 1.0)
+        );
+        // Halfway, halfway between; the period blends alike.
+        let (a, b) = (
+            w.targets(t, [0.0, 0.0, 0.0], 1.0),
+            w.targets(t, [0.0, 0.5, 0.0], 1.0),
+        );
+        let full = side.targets_scaled(ts, 1.0);
+        for j in 0..a.len() {
+            assert!((b[j] - 0.5 * (a[j] + full[j])).abs() < 1e-12, "joint {j}");
+        }
+        assert!((w.period([0.0, 0.5, 0.0]) - 0.9 * w.gait.period()).abs() < 1e-12);
+        // Without a sideways command the walk is as without a sideways walk.
+        assert_eq!(
+            w.targets(t, [0.4, 0.0, 0.2], 1.0),
+            walk().targets(t, [0.4, 0.0, 0.2], 1.0)
+        );
+    }
+
+    #[test]
+    fn an_omni_file_carries_its_sideways_walk_and_names_a_bad_one() {
+        let mut side = preset("paper:robonova-cm-pso").unwrap();
+        side.sidestep = Some(Sidestep {
+            roll: 0.05,
+            ..Sidestep::default()
+        });
+        let file = OmniFile {
+            walk: preset("paper:robonova-cm-pso").unwrap(),
+            omni: walk().settings,
+            sideways: Some(side.clone()),
+            description: None,
+            provenance: None,
+        };
+        let text = file.to_json().to_string();
+        let back = OmniFile::from_json(&text).unwrap();
+        assert_eq!(back, file);
+        assert_eq!(back.omni_walk().sideways.unwrap().sidestep, side.sidestep);
+        let bad = text.replace("\"roll\":0.05", "\"roll\":5.0");
+        assert_eq!(
+            OmniFile::from_json(&bad).unwrap_err(),
+            "sideways: field 'sidestep.roll': 5: must be a number in [-1, 1]"
+        );
+        let named = serde_json::json!({"walk": "paper:robonova-cm-pso", "omni": walk().settings,
+            "sideways": "no-such-walk"});
+        assert_eq!(
+            OmniFile::from_json(&named.to_string()).unwrap_err(),
+            "field 'sideways': 'no-such-walk' is not a preset (a walk file's object goes inline)"
+        );
+    }
+
+    #[test]
+    fn heading_hold_turns_against_the_error_while_not_turning_and_lets_go_when_told_to_turn() {
+        let mut w = walk();
+        w.settings.heading_gain = Some(2.0);
+        let mut p = Player::new(w);
+        let forward = Command {
+            vx: 0.1,
+            vy: 0.0,
+            wz: 0.0,
+        };
+        p.command(forward).unwrap();
+        let (ly, ry) = (
+            GaitJoint::LeftHipYaw.index(),
+            GaitJoint::RightHipYaw.index(),
+        );
+        let yaws = |p: &mut Player, t0: f64, yaw: f64| {
+            // The largest hip yaw over a period, the heading heard after every tick.
+            let mut most = 0.0f64;
+            for k in 0..100 {
+                let c = p.targets(t0 + k as f64 * 0.01);
+                p.heard_heading(yaw);
+                most = most.max(c[ly].abs()).max(c[ry].abs());
+            }
+            most
+        };
+        // Holding from the heading it had (0.3 rad) and keeping it: no turning.
+        assert_eq!(yaws(&mut p, 0.0, 0.3), 0.0);
+        // Turned 0.4 rad left of it: it turns right, at most a quarter of the range.
+        let most = yaws(&mut p, 1.0, 0.7);
+        assert!(most > 0.0);
+        for _ in 0..5 {
+            yaws(&mut p, 2.0, 0.7);
+        }
+        let s = p.walk().settings;
+        let c = p.targets(7.0);
+        let full = p
+            .walk()
+            .targets(7.0, [s.scales(forward)[0], 0.0, -HOLD_SHARE], 1.0);
+        assert!((c[ly] - full[ly]).abs() < 1e-9, "{} vs {}", c[ly], full[ly]);
+        // Told to turn, it lets go (the turn is the command's alone), and holds anew after.
+        p.command(Command { wz: 0.2, ..forward }).unwrap();
+        p.heard_heading(0.7);
+        assert_eq!(p.held, None);
+        assert_eq!(p.hold_turn, 0.0);
+    }
+
+    #[test]
+    fn the_player_steps_sideways_at_the_blended_period_without_jumps() {
+        // The largest change of any target in one 10 ms tick over 8 s of the command.
+        let play = |w: OmniWalk| {
+            let mut p = Player::new(w);
+            p.command(Command {
+                vx: 0.0,
+                vy: 0.1,
+                wz: 0.0,
+            })
+            .unwrap();
+            let dt = 0.01;
+            let mut last = p.targets(0.0);
+            let mut biggest = 0.0f64;
+            for k in 1..800 {
+                let now = p.targets(k as f64 * dt);
+                let jump = now
+                    .iter()
+                    .zip(&last)
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0, f64::max);
+                biggest = biggest.max(jump);
+                last = now;
+            }
+            (p, biggest)
+        };
+        let w = with_sideways();
+        let (mut p, biggest) = play(w);
+        let (_, plain) = play(walk());
+        let side = w.sideways.unwrap();
+        let alone = (1..800)
+            .map(|k| {
+                let (a, b) = (
+                    side.targets(k as f64 * 0.01),
+                    side.targets((k - 1) as f64 * 0.01),
+                );
+                a.iter()
+                    .zip(&b)
+                    .map(|(x, y)| (x - y).abs())
+                    .fold(0.0, f64::max)
+            })
+            .fold(plain, f64::max);
+        // The full command reached (accel 0.5 m/s²), played at the sideways walk's period: no
+        // target moves more in 10 ms than the two walks' own do (their knee is the paper's).
+        assert_eq!(p.active().vy, 0.1);
+        assert!(
+            biggest < 1.05 * alone,
+            "largest change in one tick {biggest}, the walks' own {alone}"
+        );
+        // Later, the targets are the sideways walk's at the phase the clock has reached.
+        let t = 8.0;
+        let got = p.targets(t);
+        let side = w.sideways.unwrap();
+        let found = (0..2000).any(|i| {
+            let ts = i as f64 * side.period() / 2000.0;
+            side.targets_scaled(ts, 1.0)
+                .iter()
+                .zip(&got)
+                .all(|(a, b)| (a - b).abs() < 2e-3)
+        });
+        assert!(found, "the player plays the sideways walk at some phase");
     }
 
     #[test]
@@ -943,6 +1279,9 @@ pub struct OmniFile {
     pub walk: crate::GaitFile,
     /// The command settings.
     pub omni: OmniSettings,
+    /// A learned walk that steps left at the sideways range (`"sideways"`: a preset name or a
+    /// gait file's object); absent: the sidestep term steps sideways.
+    pub sideways: Option<crate::GaitFile>,
     /// Free text.
     pub description: Option<String>,
     /// Where it came from, free-form JSON.
@@ -954,6 +1293,8 @@ pub struct OmniFile {
 struct OmniWire {
     walk: serde_json::Value,
     omni: OmniSettings,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    sideways: Option<serde_json::Value>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     description: Option<String>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -978,17 +1319,17 @@ impl OmniFile {
                 format!("field '{at}': {inner}")
             }
         })?;
-        let walk = match &wire.walk {
-            serde_json::Value::String(name) => crate::preset(name).ok_or_else(|| {
-                format!("field 'walk': '{name}' is not a preset (a walk file's object goes inline)")
-            })?,
-            v => crate::GaitFile::from_json(&v.to_string()).map_err(|e| format!("walk: {e}"))?,
-        };
-        walk.check().map_err(|e| format!("walk: {e}"))?;
+        let walk = walk_of("walk", &wire.walk)?;
+        let sideways = wire
+            .sideways
+            .as_ref()
+            .map(|v| walk_of("sideways", v))
+            .transpose()?;
         wire.omni.check().map_err(|e| format!("omni.{e}"))?;
         Ok(OmniFile {
             walk,
             omni: wire.omni,
+            sideways,
             description: wire.description,
             provenance: wire.provenance,
         })
@@ -999,6 +1340,7 @@ impl OmniFile {
         serde_json::to_value(OmniWire {
             walk: self.walk.to_json(),
             omni: self.omni,
+            sideways: self.sideways.as_ref().map(|w| w.to_json()),
             description: self.description.clone(),
             provenance: self.provenance.clone(),
         })
@@ -1010,6 +1352,19 @@ impl OmniFile {
         OmniWalk {
             gait: self.walk.gait(),
             settings: self.omni,
+            sideways: self.sideways.as_ref().map(|w| w.gait()),
         }
     }
+}
+
+/// The walk of an omni file's field `field`: a preset's name or a gait file's object, checked.
+fn walk_of(field: &str, v: &serde_json::Value) -> Result<crate::GaitFile, String> {
+    let walk = match v {
+        serde_json::Value::String(name) => crate::preset(name).ok_or_else(|| {
+            format!("field '{field}': '{name}' is not a preset (a walk file's object goes inline)")
+        })?,
+        v => crate::GaitFile::from_json(&v.to_string()).map_err(|e| format!("{field}: {e}"))?,
+    };
+    walk.check().map_err(|e| format!("{field}: {e}"))?;
+    Ok(walk)
 }

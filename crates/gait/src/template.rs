@@ -68,6 +68,14 @@ pub struct WalkTemplate {
     /// last in the search vector.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub tune_speed: bool,
+    /// The sidestep term ([`crate::sidestep`]): fixed, or with `tune_sidestep` the start of the
+    /// term tuned; `None`: none, the paper's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sidestep: Option<crate::sidestep::Sidestep>,
+    /// The optimizer tunes the sidestep ([`crate::sidestep::TUNED`], in
+    /// [`crate::sidestep::TUNED_BOUNDS`]) with the pattern, last in the search vector.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub tune_sidestep: bool,
 }
 
 /// One feedback gain that an optimization tunes with the pattern: its name (as gait files and
@@ -100,6 +108,8 @@ impl WalkTemplate {
             tune_timing: false,
             speed_servo: None,
             tune_speed: false,
+            sidestep: None,
+            tune_sidestep: false,
         }
     }
 
@@ -128,6 +138,9 @@ impl WalkTemplate {
         if let Some(p) = &self.speed_servo {
             p.check()?;
         }
+        if let Some(s) = &self.sidestep {
+            s.check()?;
+        }
         Ok(())
     }
 
@@ -139,13 +152,14 @@ impl WalkTemplate {
         g.balance = self.balance;
         g.timing = self.step_timing;
         g.pace = self.speed_servo;
+        g.sidestep = self.sidestep;
         g.startup.ramp_steps = self.ramp_steps;
         g
     }
 
     /// The feedback gains the search vector carries after the model's parameters, in order: the
     /// balance gains ([`crate::balance::TUNED`]) with `tune_balance`, step timing's gain with
-    /// `tune_timing`, the speed servo's with `tune_speed`.
+    /// `tune_timing`, the speed servo's with `tune_speed`, the sidestep with `tune_sidestep`.
     pub fn tuned(&self) -> Vec<TunedGain> {
         let mut out = Vec::new();
         if self.tune_balance {
@@ -171,17 +185,24 @@ impl WalkTemplate {
                 bounds: SPEED_GAIN_BOUNDS,
             });
         }
+        if self.tune_sidestep {
+            for (name, bounds) in crate::sidestep::TUNED
+                .iter()
+                .zip(crate::sidestep::TUNED_BOUNDS)
+            {
+                out.push(TunedGain {
+                    name: format!("sidestep.{name}"),
+                    bounds,
+                });
+            }
+        }
         out
     }
 
-    /// The tuned gains' values of a walk with these feedback settings (the template's own where
-    /// the walk has none), in [`WalkTemplate::tuned`]'s order.
-    pub fn tuned_values(
-        &self,
-        balance: Option<crate::balance::Balance>,
-        timing: Option<crate::timing::StepTiming>,
-        pace: Option<crate::pace::SpeedServo>,
-    ) -> Vec<f64> {
+    /// The tuned values of a walk with these settings (the template's own where the walk has
+    /// none), in [`WalkTemplate::tuned`]'s order.
+    pub fn tuned_values(&self, walk: &Gait) -> Vec<f64> {
+        let (balance, timing, pace) = (walk.balance, walk.timing, walk.pace);
         let mut out = Vec::new();
         if self.tune_balance {
             out.extend(balance.or(self.balance).unwrap_or_default().to_vector());
@@ -191,6 +212,10 @@ impl WalkTemplate {
         }
         if self.tune_speed {
             out.push(pace.or(self.speed_servo).unwrap_or_default().gain);
+        }
+        if self.tune_sidestep {
+            let step = walk.sidestep.or(self.sidestep).unwrap_or_default();
+            out.extend(step.to_vector());
         }
         out
     }
@@ -220,6 +245,11 @@ impl WalkTemplate {
                 gain: rest[0],
                 ..servo
             });
+            rest = &rest[1..];
+        }
+        let k = crate::sidestep::TUNED.len();
+        if self.tune_sidestep && rest.len() >= k {
+            t.sidestep = Some(self.sidestep.unwrap_or_default().with_vector(&rest[..k]));
         }
         (Params::from_vector(self.model, &x[..n.min(x.len())]), t)
     }
@@ -232,6 +262,7 @@ impl WalkTemplate {
         g.balance = self.balance;
         g.timing = self.step_timing;
         g.pace = self.speed_servo;
+        g.sidestep = self.sidestep;
         g.ramp_steps = self.ramp_steps;
         g
     }
@@ -249,6 +280,8 @@ impl WalkTemplate {
             tune_timing: false,
             speed_servo: file.pace,
             tune_speed: false,
+            sidestep: file.sidestep,
+            tune_sidestep: false,
         }
     }
 }
@@ -277,7 +310,8 @@ mod tests {
         assert_eq!(names.len(), 10);
         assert_eq!(names[0], "balance.ankle_pitch.kp");
         assert_eq!(names[8..], ["step_timing.gain", "speed_servo.gain"]);
-        assert_eq!(t.tuned_values(None, None, None)[8..], [0.1, 0.2]);
+        let plain = Gait::new(Model::Am, Params::default());
+        assert_eq!(t.tuned_values(&plain)[8..], [0.1, 0.2]);
         let n = Model::Am.params().len();
         let mut x = vec![0.3; n];
         x.extend((0..8).map(|i| i as f64 / 100.0));
@@ -288,6 +322,30 @@ mod tests {
         assert_eq!(got.step_timing.unwrap().limit, 0.05);
         assert_eq!(got.speed_servo.unwrap().gain, 1.5);
         assert_eq!(got.speed_servo.unwrap().speed, 0.4);
+        // The sidestep comes last: roll, phase, ankle, yaw.
+        t.tune_sidestep = true;
+        let names: Vec<String> = t.tuned().into_iter().map(|g| g.name).collect();
+        assert_eq!(
+            names[10..],
+            [
+                "sidestep.roll",
+                "sidestep.phase",
+                "sidestep.ankle",
+                "sidestep.yaw"
+            ]
+        );
+        x.extend([0.1, -0.2, 0.9, 0.05]);
+        let (_, got) = t.split(&x);
+        let step = got.sidestep.unwrap();
+        assert_eq!(
+            (step.roll, step.phase, step.ankle, step.yaw),
+            (0.1, -0.2, 0.9, 0.05)
+        );
+        assert_eq!(got.gait(Params::default()).sidestep, Some(step));
+        assert_eq!(
+            t.tuned_values(&got.gait(Params::default()))[10..],
+            [0.1, -0.2, 0.9, 0.05]
+        );
         // Without tuning the search vector is the model's parameters alone.
         assert!(WalkTemplate::paper(Model::Am).tuned().is_empty());
     }

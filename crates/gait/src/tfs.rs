@@ -219,6 +219,9 @@ pub struct Gait {
     /// The speed servo (this project's; see [`crate::pace`]); `None`: the stride as learned.
     #[serde(default)]
     pub pace: Option<crate::pace::SpeedServo>,
+    /// The sidestep term (this project's; see [`crate::sidestep`]); `None`: none, as the paper.
+    #[serde(default)]
+    pub sidestep: Option<crate::sidestep::Sidestep>,
 }
 
 /// The left leg's and arm's angles at one phase (before mirroring).
@@ -246,6 +249,7 @@ impl Gait {
             balance: None,
             timing: None,
             pace: None,
+            sidestep: None,
         }
     }
 
@@ -360,6 +364,9 @@ impl Gait {
             out[offset + 3] = roll;
             out[offset + 4] = -roll;
             out[offset + 5] = side.shoulder;
+        }
+        if let Some(step) = &self.sidestep {
+            step.apply(self, t, scale, &mut out);
         }
         out
     }

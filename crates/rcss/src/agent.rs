@@ -153,10 +153,7 @@ impl<'r> Agent<'r> {
         gait.startup.move_s = gait.startup.move_s.min(SETTLE_S);
         Ok(Agent {
             session,
-            player: Player::new(OmniWalk {
-                gait,
-                settings: walk.settings,
-            }),
+            player: Player::new(OmniWalk { gait, ..*walk }),
             rest: robot.rest_gait(),
             goto: GoTo::default(),
             steering: Steering::new(gait.period()),
@@ -240,6 +237,7 @@ impl<'r> Agent<'r> {
         self.ticks += 1;
         if !settling {
             self.feedback.perceived(sensed, true);
+            self.player.heard_heading(gait::steer::yaw_of(sensed.quat));
         }
         let (p, q) = (sensed.pos, sensed.quat);
         let (t, heading) = (self.ticks as f64 * CYCLE, gait::steer::yaw_of(q));

@@ -426,10 +426,7 @@ pub fn run_course<P: Plant>(
         ]
     };
     let mut steering = Steering::new(gait.period());
-    let mut player = Player::new(OmniWalk {
-        gait,
-        settings: walk.settings,
-    });
+    let mut player = Player::new(OmniWalk { gait, ..*walk });
     let mut feedback = Feedback::commanded(&gait, period);
     let mut t = 0.0;
     // The planned pose (commands integrated), and the squared errors.
@@ -472,6 +469,7 @@ pub fn run_course<P: Plant>(
             )?;
             t += period;
             feedback.perceived(sensed, true);
+            player.heard_heading(gait::steer::yaw_of(sensed.quat));
             let (p, q) = (sensed.pos, sensed.quat);
             if let Some(log) = log.as_deref_mut() {
                 log.t.push(cfg.settle_s + t);

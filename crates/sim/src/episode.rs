@@ -376,8 +376,10 @@ pub fn run_episode<P: Plant>(
     let mut result = RunResult::empty();
     let mut heading = gait::HeadingFilter::of(&gait);
     let mut feedback = Feedback::of(&gait, period);
-    // The tracking fitness's heading: at the start of walking, the last one, the turn so far.
+    // The tracking fitness's heading: at the start of walking, the last one, the turn so far;
+    // and the sum of its squared deviations from the commanded heading, and their number.
     let mut yaw = [0.0f64; 3];
+    let mut drift = (0.0f64, 0.0f64);
     for tick in 0..settle_ticks + walk_ticks {
         let t = tick as f64 * period;
         let walking = tick >= settle_ticks;
@@ -426,10 +428,13 @@ pub fn run_episode<P: Plant>(
             );
             result.diverged = true;
         }
-        if walking && cfg.tracking.is_some() {
+        if let (true, Some(tr)) = (walking, &cfg.tracking) {
             let y = gait::steer::yaw_of(sensed.quat);
             yaw[2] += gait::steer::wrap(y - yaw[1]);
             yaw[1] = y;
+            let walked = (tick + 1 - settle_ticks) as f64 * period;
+            drift.0 += (yaw[2] - tr.command[2] * walked).powi(2);
+            drift.1 += 1.0;
         }
         let fallen = sensed.diverged || robot.spec.fall.fallen(p[2], sensed.up);
         let walked = (tick + 1).saturating_sub(settle_ticks) as f64 * period;
@@ -445,7 +450,9 @@ pub fn run_episode<P: Plant>(
             if let Some(t) = &cfg.tracking {
                 let (s, c) = yaw[0].sin_cos();
                 let moved = [c * result.x + s * result.y, -s * result.x + c * result.y];
-                result.tracked = Some(t.measure(moved, yaw[2], result.time));
+                let mut tracked = t.measure(moved, yaw[2], result.time);
+                tracked.heading_rms = (drift.0 / drift.1.max(1.0)).sqrt();
+                result.tracked = Some(tracked);
             }
         }
     }

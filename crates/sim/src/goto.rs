@@ -305,6 +305,7 @@ pub(crate) mod tests {
             turn_yaw: 0.0,
             yaw_roll: [[0.0; 2]; 2],
             accel: [0.5, 0.5, 2.0],
+            heading_gain: None,
         }
     }
 

@@ -31,6 +31,16 @@ pub struct Tracking {
     /// Fitness (m) per radian of heading error.
     #[serde(default = "default_yaw_weight")]
     pub yaw_weight: f64,
+    /// Fitness (m) per radian of the heading's RMS deviation from the commanded heading over
+    /// the walk (default 0: none). The heading error above compares the end of the walk only;
+    /// a walk that turns away and back (a sideways walk that crabs along its path turned
+    /// 0.5 rad, facing back at the end) escapes it, not this.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub drift_weight: f64,
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 fn default_yaw_weight() -> f64 {
@@ -53,6 +63,10 @@ pub struct Tracked {
     pub position_error: f64,
     /// Heading error H (rad).
     pub heading_error: f64,
+    /// The heading's RMS deviation from the commanded heading over the walk, D (rad; 0 where
+    /// not measured).
+    #[serde(default)]
+    pub heading_rms: f64,
 }
 
 impl Tracking {
@@ -61,6 +75,7 @@ impl Tracking {
         Tracking {
             command,
             yaw_weight: default_yaw_weight(),
+            drift_weight: 0.0,
         }
     }
 
@@ -74,11 +89,15 @@ impl Tracking {
                 ));
             }
         }
-        let w = self.yaw_weight;
-        if !(w.is_finite() && (0.0..=100.0).contains(&w)) {
-            return Err(format!(
-                "tracking.yaw_weight = {w:?}: must be a number in [0, 100] m/rad"
-            ));
+        for (name, w) in [
+            ("yaw_weight", self.yaw_weight),
+            ("drift_weight", self.drift_weight),
+        ] {
+            if !(w.is_finite() && (0.0..=100.0).contains(&w)) {
+                return Err(format!(
+                    "tracking.{name} = {w:?}: must be a number in [0, 100] m/rad"
+                ));
+            }
         }
         Ok(())
     }
@@ -114,6 +133,7 @@ impl Tracking {
             progress,
             position_error: (moved[0] - px).hypot(moved[1] - py),
             heading_error: (turned - pa).abs(),
+            heading_rms: 0.0,
         }
     }
 
@@ -124,10 +144,13 @@ impl Tracking {
         px.hypot(py) >= cfg.stayed_threshold && tracked.progress < cfg.stayed_threshold
     }
 
-    /// F's tracking terms, P − E − w·H (the run's score adds 0.1·Δt and subtracts the
+    /// F's tracking terms, P − E − w·H − w_d·D (the run's score adds 0.1·Δt and subtracts the
     /// punishments, as eq. 9's does).
     pub fn score(&self, tracked: &Tracked) -> f64 {
-        tracked.progress - tracked.position_error - self.yaw_weight * tracked.heading_error
+        tracked.progress
+            - tracked.position_error
+            - self.yaw_weight * tracked.heading_error
+            - self.drift_weight * tracked.heading_rms
     }
 }
 

@@ -301,6 +301,13 @@ impl OptimizeConfig {
         if w.tune_speed {
             s += " --tune-speed";
         }
+        if let Some(p) = &w.sidestep {
+            let json = serde_json::to_string(p).expect("plain data");
+            s += &format!(" --sidestep '{json}'");
+        }
+        if w.tune_sidestep {
+            s += " --tune-sidestep";
+        }
         s += &self.protocol.flags();
         if let Some(t) = &self.transfer {
             s += &format!(" --transfer-scale {}", t.scale);

@@ -31,6 +31,14 @@ pub struct LearnConfig {
     pub robot: String,
     /// The straight walk (preset or gait file); default `learned:<robot>`.
     pub walk: Option<String>,
+    /// A learned walk that steps left (preset or gait file; `--sideways`): the walk's sideways
+    /// command blends to it instead of the sidestep term's hip roll candidates.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sideways: Option<String>,
+    /// Heading hold while not turning (`--heading-gain`, rad/s per rad; None: none), measured
+    /// with and written into the omni walk ([`OmniSettings::heading_gain`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub heading_gain: Option<f64>,
     /// Trials per candidate.
     pub trials: usize,
     /// Seconds each candidate's command is held.
@@ -48,6 +56,8 @@ impl Default for LearnConfig {
         LearnConfig {
             robot: "robonova".into(),
             walk: None,
+            sideways: None,
+            heading_gain: None,
             trials: 5,
             seconds: 8.0,
             seed: 1,
@@ -275,6 +285,7 @@ fn unit_settings(yaw_roll: [[f64; 2]; 2]) -> OmniSettings {
         turn_yaw: 0.0,
         yaw_roll,
         accel: [100.0, 100.0, 100.0],
+        heading_gain: None,
     }
 }
 
@@ -336,6 +347,31 @@ fn sidestep(measure: &mut Measure, unit: OmniSettings) -> Option<Trial> {
         t.achieved[1] = speed.copysign(left.achieved[1]);
         Some(t)
     })
+}
+
+/// Sidestepping by a learned sideways walk: the full command each way (its mirror image to the
+/// right), blended in over four seconds, both staying up and moving at least MIN_SIDESTEP their ways, at the slower way's
+/// speed; an error when it falls, barely moves or steps right (learn it with vy > 0).
+fn sideways_walk(measure: &mut Measure, unit: OmniSettings, name: &str) -> Result<Trial> {
+    // Blended in as the walk will be (a quarter of the range per second, [`Terms::settings`]):
+    // the K1's, switched on at once, fell in 10 of 10 trials, blended in over 4 s in none.
+    let mut set = unit;
+    set.accel[1] = 0.25;
+    let left = measure("sideways", 1.0, set, Command::from_array([0.0, 1.0, 0.0]));
+    let right = measure("sideways", 1.0, set, Command::from_array([0.0, -1.0, 0.0]));
+    let (l, r) = (left.achieved[1], right.achieved[1]);
+    if left.falls + right.falls > 0 || l < MIN_SIDESTEP || r > -MIN_SIDESTEP {
+        bail!(
+            "--sideways {name}: stepping left it moved {l:+.3} m/s ({} trials fell), its mirror \
+             image to the right {r:+.3} m/s ({} fell); a sideways walk must step left at least \
+             {MIN_SIDESTEP} m/s, its mirror image right, with no falls",
+            left.falls,
+            right.falls
+        );
+    }
+    let mut t = left;
+    t.achieved[1] = l.min(-r);
+    Ok(t)
 }
 
 /// Turning by hip yaw: at each stride of stepping while turning (`zero`, then the larger of
@@ -437,6 +473,7 @@ struct Terms {
     /// Turning in place: by hip yaw (term "turn_yaw") or by the differential stride ("turn").
     turn: Option<Trial>,
     turn_stride_fast: Option<f64>,
+    heading_gain: Option<f64>,
 }
 
 impl Terms {
@@ -457,7 +494,10 @@ impl Terms {
             forward_speeds: self.forward_speeds,
             // Without a backward command the stride never goes below stepping in place.
             backward_stride: self.back.map_or(-self.zero, |t| t.value),
-            lateral_roll: self.side.map_or(0.0, |t| t.value * t.achieved[1].signum()),
+            lateral_roll: self
+                .side
+                .filter(|t| t.term == "lateral")
+                .map_or(0.0, |t| t.value * t.achieved[1].signum()),
             turn_stride: self
                 .turn
                 .filter(|t| t.term == "turn")
@@ -470,14 +510,22 @@ impl Terms {
             } else {
                 [[0.0; 2]; 2]
             },
-            // Sideways and turning: the whole range in a second; forward and back in four (a
-            // fast walk that stops in a second falls: measured on the Nao, courses/mixed.toml
-            // fell 10 of 10 from 0.41 m/s with 0.81 m/s², 0 of 6 with 0.2 m/s²).
+            // Sideways (by the sidestep term) and turning: the whole range in a second; forward
+            // and back in four (a fast walk that stops in a second falls: measured on the Nao,
+            // courses/mixed.toml fell 10 of 10 from 0.41 m/s with 0.81 m/s², 0 of 6 with
+            // 0.2 m/s²). A learned sideways walk steps as fast as a forward one, and stops as
+            // slowly: the T1's, stopping from 0.3 m/s in a second, fell in 4 of 5 trials, in
+            // four seconds in none.
             accel: [
                 range.forward / 4.0,
-                or_one(range.lateral),
+                if self.side.is_some_and(|t| t.term == "sideways") {
+                    range.lateral / 4.0
+                } else {
+                    or_one(range.lateral)
+                },
                 or_one(range.turn),
             ],
+            heading_gain: self.heading_gain,
         }
     }
 }
@@ -498,6 +546,7 @@ pub fn learn(
         .clone()
         .unwrap_or_else(|| format!("learned:{}", robot.name()));
     let base = load_gait(&walk_name)?;
+    let sideways = config.sideways.as_deref().map(load_gait).transpose()?;
     let ev = Evaluator::new(
         robot.clone(),
         config.protocol.resolve_commanded("omni learn")?,
@@ -514,7 +563,12 @@ pub fn learn(
                 .flatten()
                 .all(|v| v.abs() <= gait::omni::MAX_YAW_ROLL)
         });
-    let unit = unit_settings(yaw_roll.unwrap_or_default());
+    let unit = OmniSettings {
+        heading_gain: config.heading_gain,
+        ..unit_settings(yaw_roll.unwrap_or_default())
+    };
+    unit.check()
+        .map_err(|e| anyhow::anyhow!("--heading-gain: {}", e.replace("heading_gain = ", "")))?;
     let mut trials = Vec::new();
     let mut replaying = true;
     let mut measure = |term: &'static str, value: f64, settings: OmniSettings, c: Command| {
@@ -540,6 +594,7 @@ pub fn learn(
         let walk = OmniWalk {
             gait: base.gait(),
             settings,
+            sideways: sideways.as_ref().map(|w| w.gait()),
         };
         let steps = [Step::Drive {
             command: c,
@@ -600,7 +655,10 @@ pub fn learn(
         [-1.0, 0.0, 0.0],
         |t| t.achieved[0] < 0.0,
     );
-    let side = sidestep(&mut measure, unit);
+    let side = match &config.sideways {
+        Some(name) => Some(sideways_walk(&mut measure, unit, name)?),
+        None => sidestep(&mut measure, unit),
+    };
     // Turning: by hip yaw where the robot has hip yaw joints, else (or when every amplitude
     // falls) by the differential stride.
     let yaw = yaw_roll.and_then(|_| turn_by_yaw(&mut measure, unit, zero));
@@ -627,12 +685,14 @@ pub fn learn(
         side,
         turn,
         turn_stride_fast,
+        heading_gain: config.heading_gain,
     };
     let settings = terms.settings(unit.yaw_roll);
     settings.check().map_err(anyhow::Error::msg)?;
     let file = OmniFile {
         walk: base,
         omni: settings,
+        sideways,
         description: Some(format!(
             "omni walk of {} on {}: measured by tfswalk omni learn",
             walk_name,
@@ -640,8 +700,15 @@ pub fn learn(
         )),
         provenance: Some(serde_json::json!({
             "command": format!(
-                "tfswalk omni learn --robot {} --walk {walk_name} --trials {} --seconds {} --seed {}{}",
+                "tfswalk omni learn --robot {} --walk {walk_name}{} --trials {} --seconds {} --seed {}{}",
                 config.robot,
+                config
+                    .sideways
+                    .as_ref()
+                    .map_or(String::new(), |w| format!(" --sideways {w}"))
+                    + &config
+                        .heading_gain
+                        .map_or(String::new(), |k| format!(" --heading-gain {k}")),
                 config.trials,
                 config.seconds,
                 config.seed,

@@ -164,7 +164,7 @@ impl Study {
             .with_context(|| format!("--init {init}: outside the search space"))?;
         // The start walk's gains, else the template's, within their box.
         let walk = &self.config.walk;
-        let gains = walk.tuned_values(g.balance, g.timing, g.pace);
+        let gains = walk.tuned_values(&g.gait());
         for (v, tuned) in gains.iter().zip(walk.tuned()) {
             let [lo, hi] = tuned.bounds;
             anyhow::ensure!(

@@ -167,6 +167,27 @@ fn bad_courses_and_walks_fail_with_one_clear_line() {
         assert!(err.contains(needle), "'{err}' lacks '{needle}'");
         assert_eq!(err.trim().lines().count(), 1, "{err}");
     };
+    // omni learn's sideways walk must step sideways; its heading gain has a range.
+    let learn = [
+        "omni",
+        "learn",
+        "--robot",
+        "nao",
+        "--trials",
+        "1",
+        "--seconds",
+        "2",
+    ];
+    let out = dir.join("never.json");
+    let out = out.to_str().unwrap();
+    fails(
+        &[&learn[..], &["--heading-gain", "50", "--out", out]].concat(),
+        "--heading-gain: 50: must be a number in [0, 20] (rad/s per rad)",
+    );
+    fails(
+        &[&learn[..], &["--sideways", "learned:nao", "--out", out]].concat(),
+        "--sideways learned:nao: stepping left it moved",
+    );
     let walk = ["course", "--robot", "nao", "--walk", "omni:nao", "--course"];
     let fast = write("fast.toml", "[[step]]\nvx = 9\nseconds = 2\n");
     fails(

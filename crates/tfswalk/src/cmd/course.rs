@@ -152,6 +152,17 @@ pub struct LearnArgs {
     /// The straight walk (a preset or gait file); default learned:<robot>.
     #[arg(long)]
     pub walk: Option<String>,
+    /// A learned walk that steps left (a preset or gait file, e.g. from `tfswalk optimize
+    /// --command 0,0.3,0 --tune-sidestep`): sideways commands blend to it (its mirror image to
+    /// the right) instead of the sidestep's hip roll; its speed, the slower way's, is measured as
+    /// the sideways range and it ships inside the omni file (docs/omni.md)
+    #[arg(long, value_name = "WALK")]
+    pub sideways: Option<String>,
+    /// Heading hold while the walk is not told to turn: rad/s of turning against each rad of
+    /// (filtered) heading error, at most a quarter of the turning range (0 to 20; default none).
+    /// Measured with and written into the omni walk ("heading_gain"; docs/omni.md)
+    #[arg(long, value_name = "K")]
+    pub heading_gain: Option<f64>,
     /// Trials per candidate.
     #[arg(long, default_value_t = 5)]
     pub trials: usize,
@@ -183,6 +194,8 @@ pub fn run_omni(c: OmniCmd) -> Result<()> {
     let config = study::omni::LearnConfig {
         robot: a.robot.clone(),
         walk: a.walk.clone(),
+        sideways: a.sideways.clone(),
+        heading_gain: a.heading_gain,
         trials: a.trials,
         seconds: a.seconds,
         seed: a.seed,

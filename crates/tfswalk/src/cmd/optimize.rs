@@ -49,8 +49,13 @@ fn parse_servo(s: &str) -> Result<gait::SpeedServo, String> {
     parse_json(s, r#"{"speed": 0.6, "gain": 0.5}"#, gait::SpeedServo::check)
 }
 
+/// Parses `--sidestep JSON`.
+fn parse_sidestep(s: &str) -> Result<gait::Sidestep, String> {
+    parse_json(s, r#"{"roll": 0.05}"#, gait::Sidestep::check)
+}
+
 /// Flags that describe the run and so cannot be combined with `--config FILE`.
-const RUN_FLAGS: [&str; 36] = [
+const RUN_FLAGS: [&str; 38] = [
     "robot",
     "space",
     "model",
@@ -67,6 +72,8 @@ const RUN_FLAGS: [&str; 36] = [
     "tune_timing",
     "speed_servo",
     "tune_speed",
+    "sidestep",
+    "tune_sidestep",
     "ramp_steps",
     "report_trials",
     "sigma0",
@@ -189,6 +196,20 @@ pub struct OptimizeArgs {
     /// without --speed-servo the servo is commanded 1 m/s).
     #[arg(long)]
     pub tune_speed: bool,
+    /// The sidestep term in every walk evaluated (this project's; docs/omni.md): each hip roll
+    /// moves its foot sideways while the leg swings and back while it stands. JSON with roll
+    /// (rad at the profile's peak; positive steps left), phase (the profile's shift in periods,
+    /// default 0), ankle (the share of the hip roll the ankle takes back, default 1) and yaw (hip
+    /// yaw on the same profile, rad, default 0; robots with hip yaw joints), e.g.
+    /// '{"roll":0.05}'. The walks written carry it as "sidestep".
+    #[arg(long, value_name = "JSON", value_parser = parse_sidestep)]
+    pub sidestep: Option<gait::Sidestep>,
+    /// Tune the sidestep's roll (in [-0.3, 0.3] rad), phase (in [-0.5, 0.5]), ankle share (in
+    /// [0, 1.5]) and hip yaw (in [-0.2, 0.2] rad) with the pattern, last in the search vector, starting from --init's walk's or
+    /// --sidestep's (else no sidestep). With --command 0,VY,0 this learns a walk that steps
+    /// sideways.
+    #[arg(long)]
+    pub tune_sidestep: bool,
     /// Start-up ramp of every walk evaluated: the steps (half-periods) over which the amplitudes
     /// rise from 0 after settling. The paper's is 3; a longer one (this project's option) eases a
     /// fast walk's first steps from standing. The walks written carry it as "startup".
@@ -363,6 +384,8 @@ impl OptimizeArgs {
                 tune_timing: self.tune_timing,
                 speed_servo: self.speed_servo,
                 tune_speed: self.tune_speed,
+                sidestep: self.sidestep,
+                tune_sidestep: self.tune_sidestep,
             },
             optimizer,
             evals: self.evals,
