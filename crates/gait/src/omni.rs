@@ -37,7 +37,9 @@
 //!   the sideways range (learned under the tracking fitness, `tfswalk optimize --command 0,vy,0
 //!   --tune-sidestep`: its pattern and its [`crate::sidestep`] term). A sideways command then
 //!   blends the joint targets: (1 − |s_y|)·(the terms above, without their sidestep) +
-//!   |s_y|·(the sideways walk, mirrored for s_y < 0: its sidestep's roll negated). The two walks
+//!   |s_y|·(the sideways walk, mirrored for s_y < 0: its sidestep's roll and yaw negated),
+//!   turning by hip yaw among the terms blended (added whole on top, the T1's random course fell
+//!   in 8 of 10 trials, blended in 6 of 10, before [`OmniWalk::lateral_limit`]). The two walks
 //!   may have different periods; they are played at the same phase, which advances at the
 //!   blended period ((1 − |s_y|)·T + |s_y|·T_side), so the blend is continuous in time and in c.
 //!
@@ -49,9 +51,10 @@
 //! way from stepping in place to the straight walk's (or |s_y|, the sidestep's share of its
 //! range, if larger) over [`SLOWING_SHARE`] (capped at 1): a walk at speed first slows its stride
 //! (or its sidestep) with its legs swinging whole, then lowers them as it comes to stepping in
-//! place (lowering them at speed threw the T1 forward in 5 of 5 trials stopping from full speed,
-//! and its learned sideways walk, stopping from 0.3 m/s, in 5 of 5) — and a new command raises
-//! them again. A walk with `turn_stride_fast` (its
+//! place (lowering them at speed threw the T1 forward in 5 of 5 trials stopping from full speed;
+//! an early learned sideways walk of the T1 stopping from 0.3 m/s at 0.3 m/s² fell in 5 of 5
+//! without the sidestep's share, 4 of 5 with it, and in none at a quarter of that acceleration,
+//! what `omni learn` gives a sideways walk) — and a new command raises them again. A walk with `turn_stride_fast` (its
 //! turning at speed a stride of its own) plays turning and sidestep at speed at most
 //! max(1 − u, [`TURN_AT_SPEED`]) of their ranges, u the forward command's share
 //! ([`OmniSettings::turn_limit`]): its in-place terms are measured stepping in place.
@@ -351,6 +354,10 @@ pub const SLOWING_SHARE: f64 = 0.1;
 /// [`OmniSettings::turn_limit`]).
 pub const TURN_AT_SPEED: f64 = 0.25;
 
+/// A walk with a sideways walk sidesteps only below this share of the way from stepping in place
+/// to its forward range (see [`OmniWalk::lateral_limit`]).
+pub const SIDEWAYS_BELOW: f64 = 0.5;
+
 /// The largest share of the turning range that heading hold (`heading_gain`) uses.
 pub const HOLD_SHARE: f64 = 0.25;
 
@@ -411,6 +418,7 @@ impl OmniWalk {
         };
         let u = s[1].abs().min(1.0);
         let (mut out, yaw) = self.terms(t, [s[0], 0.0, s[2]], amp);
+        self.turn(t, yaw, &mut out);
         let mut side = side;
         if s[1] < 0.0 {
             side.sidestep = side.sidestep.map(|st| st.mirrored());
@@ -422,9 +430,26 @@ impl OmniWalk {
         for (a, b) in out.iter_mut().zip(other) {
             *a = (1.0 - u) * *a + u * b;
         }
-        // Turning by hip yaw whole on top: the sideways walk turns (and holds its heading) by it.
-        self.turn(t, yaw, &mut out);
         out
+    }
+
+    /// The fastest sidestep (m/s) played while walking forward at `vx`: with a sideways walk,
+    /// its range × max(0, 1 − u/[`SIDEWAYS_BELOW`]), u = `forward_fraction(vx)` (a walk learned
+    /// to step sideways blends badly into one at speed: the T1's random course fell in 6 of 10
+    /// trials in process with both of the league's loops under [`OmniSettings::lateral_limit`],
+    /// in none under this), else [`OmniSettings::lateral_limit`].
+    pub fn lateral_limit(&self, vx: f64) -> f64 {
+        let set = &self.settings;
+        if self.sideways.is_none() {
+            return set.lateral_limit(vx);
+        }
+        if vx <= 0.0 || set.range.forward <= 0.0 {
+            return set.range.lateral;
+        }
+        let u = set
+            .forward_fraction(vx.min(set.range.forward))
+            .clamp(0.0, 1.0);
+        set.range.lateral * (1.0 - u / SIDEWAYS_BELOW).max(0.0)
     }
 
     /// The period (s) the pattern plays at under scales `s`: the straight walk's, or, with a
@@ -643,7 +668,7 @@ impl Player {
         // The in-place terms' limits at the new forward speed (turn_limit, lateral_limit).
         let set = &self.walk.settings;
         let share = set.in_place_share(out[0]);
-        let (side, turn) = (set.range.lateral * share, set.range.turn * share);
+        let (side, turn) = (self.walk.lateral_limit(out[0]), set.range.turn * share);
         out[1] = out[1].clamp(-side, side);
         out[2] = out[2].clamp(-turn, turn);
         self.active = Command::from_array(out);
@@ -794,6 +819,13 @@ mod tests {
             assert!((b[j] - 0.5 * (a[j] + full[j])).abs() < 1e-12, "joint {j}");
         }
         assert!((w.period([0.0, 0.5, 0.0]) - 0.9 * w.gait.period()).abs() < 1e-12);
+        // It sidesteps only below half of the way to the forward range.
+        let set = w.settings;
+        assert_eq!(w.lateral_limit(0.0), set.range.lateral);
+        let quarter = set.forward_speeds.unwrap()[0];
+        assert!((w.lateral_limit(quarter) - 0.5 * set.range.lateral).abs() < 1e-12);
+        assert_eq!(w.lateral_limit(set.forward_speeds.unwrap()[1]), 0.0);
+        assert_eq!(walk().lateral_limit(0.2), set.lateral_limit(0.2));
         // Without a sideways command the walk is as without a sideways walk.
         assert_eq!(
             w.targets(t, [0.4, 0.0, 0.2], 1.0),

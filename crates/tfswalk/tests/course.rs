@@ -184,9 +184,14 @@ fn bad_courses_and_walks_fail_with_one_clear_line() {
         &[&learn[..], &["--heading-gain", "50", "--out", out]].concat(),
         "--heading-gain: 50: must be a number in [0, 20] (rad/s per rad)",
     );
-    fails(
-        &[&learn[..], &["--sideways", "learned:nao", "--out", out]].concat(),
-        "--sideways learned:nao: stepping left it moved",
+    // The sideways walk's error comes last, after the progress lines of the stages before it.
+    let o = tfswalk(&[&learn[..], &["--sideways", "learned:nao", "--out", out]].concat());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && !err.contains("panicked"), "{err}");
+    let last = err.trim().lines().last().unwrap();
+    assert!(
+        last.starts_with("error: --sideways learned:nao: stepping left it moved"),
+        "{err}"
     );
     let walk = ["course", "--robot", "nao", "--walk", "omni:nao", "--course"];
     let fast = write("fast.toml", "[[step]]\nvx = 9\nseconds = 2\n");
