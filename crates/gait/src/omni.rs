@@ -721,9 +721,9 @@ mod tests {
         }
     }
 
-    #[test]
-    fn targets_are_continuous_in_the_command() {
-        let w = walk();
+    /// Asserts that `w`'s targets move by less than 1e-5 rad when any command component moves
+    /// 1e-7 either way, at a few commands (through 0 and away from it).
+    fn assert_continuous(w: &OmniWalk) {
         let at = |c: Command| w.targets(1.234, w.settings.scales(c), 1.0);
         for base in [
             Command::STOP,
@@ -738,18 +738,26 @@ mod tests {
                 wz: 0.0,
             },
         ] {
-            for i in 0..3 {
+            for (i, dv) in [0, 1, 2].into_iter().flat_map(|i| [(i, 1e-7), (i, -1e-7)]) {
                 let mut a = base.to_array();
-                a[i] += 1e-7;
-                let (p, q) = (at(base), at(Command::from_array(a)));
-                let d = p
-                    .iter()
-                    .zip(&q)
-                    .map(|(x, y)| (x - y).abs())
-                    .fold(0.0, f64::max);
-                assert!(d < 1e-5, "component {i} at {base:?}: jump {d}");
+                a[i] += dv;
+                let d = largest_change(&at(base), &at(Command::from_array(a)));
+                assert!(d < 1e-5, "component {i} {dv:+e} at {base:?}: jump {d}");
             }
         }
+    }
+
+    #[test]
+    fn targets_are_continuous_in_the_command() {
+        assert_continuous(&walk());
+    }
+
+    /// The largest difference between two sets of targets (rad).
+    fn largest_change(a: &JointTargets, b: &JointTargets) -> f64 {
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max)
     }
 
     /// `walk()` with a sideways walk of its own: another period, a crouch and a sidestep.
@@ -772,30 +780,7 @@ mod tests {
     fn a_sideways_walk_is_blended_in_continuously_and_played_whole_at_the_full_command() {
         let w = with_sideways();
         let side = w.sideways.unwrap();
-        // Continuous in c through vy = 0 and away from it.
-        for base in [
-            Command::STOP,
-            Command {
-                vx: 0.1,
-                vy: -0.05,
-                wz: 0.3,
-            },
-        ] {
-            for dv in [1e-7, -1e-7] {
-                let mut c = base;
-                c.vy += dv;
-                let (p, q) = (
-                    w.targets(1.234, w.settings.scales(base), 1.0),
-                    w.targets(1.234, w.settings.scales(c), 1.0),
-                );
-                let d = p
-                    .iter()
-                    .zip(&q)
-                    .map(|(x, y)| (x - y).abs())
-                    .fold(0.0, f64::max);
-                assert!(d < 1e-5, "vy {dv:+e} at {base:?}: jump {d}");
-            }
-        }
+        assert_continuous(&w);
         // At s_y = ±1 it is the sideways walk (mirrored to the right) at the same phase.
         let t = 2.0 + 0.3 * w.gait.period();
         let ts = t / w.gait.period() * side.period();
@@ -926,11 +911,7 @@ mod tests {
             let mut biggest = 0.0f64;
             for k in 1..800 {
                 let now = p.targets(k as f64 * dt);
-                let jump = now
-                    .iter()
-                    .zip(&last)
-                    .map(|(a, b)| (a - b).abs())
-                    .fold(0.0, f64::max);
+                let jump = largest_change(&now, &last);
                 biggest = biggest.max(jump);
                 last = now;
             }
@@ -942,14 +923,10 @@ mod tests {
         let side = w.sideways.unwrap();
         let alone = (1..800)
             .map(|k| {
-                let (a, b) = (
-                    side.targets(k as f64 * 0.01),
-                    side.targets((k - 1) as f64 * 0.01),
-                );
-                a.iter()
-                    .zip(&b)
-                    .map(|(x, y)| (x - y).abs())
-                    .fold(0.0, f64::max)
+                largest_change(
+                    &side.targets(k as f64 * 0.01),
+                    &side.targets((k - 1) as f64 * 0.01),
+                )
             })
             .fold(plain, f64::max);
         // The full command reached (accel 0.5 m/s²), played at the sideways walk's period: no
