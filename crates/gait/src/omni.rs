@@ -61,6 +61,7 @@
 
 use crate::model::Param;
 use crate::sidestep::Sidestep;
+use crate::steer::{HeadingFilter, HeadingHold};
 use crate::tfs::{Gait, GaitJoint, JointTargets};
 use serde::{Deserialize, Serialize};
 
@@ -530,12 +531,13 @@ pub struct Player {
     /// The pattern's clock minus `t`: with a sideways walk the phase advances at the blended
     /// period, so the straight walk's clock runs ahead of or behind the time walked.
     offset: f64,
-    /// Heading hold: the heading held (None: not holding), the filtered error (rad), when it was
-    /// last heard (s) and the turning it asks for (rad/s).
-    held: Option<f64>,
-    heading_error: f64,
+    /// Heading hold: the filter of the heading error from the heading held (None: not
+    /// holding; its gain the sideways walk's heading hold, 0 without one), when the heading was
+    /// last heard (s), the turning it asks for (rad/s) and the sideways walk's stride steer.
+    hold: Option<HeadingFilter>,
     heard_t: f64,
     hold_turn: f64,
+    steer: f64,
 }
 
 impl Player {
@@ -549,10 +551,10 @@ impl Player {
             step: 0,
             last_t: 0.0,
             offset: 0.0,
-            held: None,
-            heading_error: 0.0,
+            hold: None,
             heard_t: 0.0,
             hold_turn: 0.0,
+            steer: 0.0,
         }
     }
 
@@ -567,19 +569,22 @@ impl Player {
         let side_hold = self.walk.sideways.and_then(|w| w.heading);
         let holding = self.target.wz == 0.0 && self.active.wz == 0.0 && self.amp > 0.0;
         if !holding || (set.heading_gain.is_none() && side_hold.is_none()) {
-            (self.held, self.heading_error, self.hold_turn) = (None, 0.0, 0.0);
+            (self.hold, self.hold_turn, self.steer) = (None, 0.0, 0.0);
             self.heard_t = self.last_t;
             return;
         }
         let dt = (self.last_t - self.heard_t).max(0.0);
         self.heard_t = self.last_t;
-        let held = *self.held.get_or_insert(yaw);
-        let err = crate::steer::wrap(yaw - held);
-        let tau = self.walk.gait.period();
-        self.heading_error += dt / (tau + dt) * (err - self.heading_error);
+        let period = self.walk.gait.period();
+        let filter = self.hold.get_or_insert_with(|| {
+            HeadingFilter::new(side_hold.unwrap_or(HeadingHold { gain: 0.0 }), period)
+        });
+        let steer = filter.update(yaw, dt);
+        let error = filter.error();
+        self.steer = if side_hold.is_some() { steer } else { 0.0 };
         let most = HOLD_SHARE * set.range.turn;
         self.hold_turn = match set.heading_gain {
-            Some(gain) if set.range.turn > 0.0 => (-gain * self.heading_error).clamp(-most, most),
+            Some(gain) if set.range.turn > 0.0 => (-gain * error).clamp(-most, most),
             _ => 0.0,
         };
     }
@@ -647,12 +652,7 @@ impl Player {
             (self.amp - rate).max(goal.max(slowing))
         };
         // The sideways walk's own heading hold, as it was learned with (crate::steer).
-        let steer = match self.walk.sideways.and_then(|w| w.heading) {
-            Some(h) if self.held.is_some() => (-h.gain * self.heading_error)
-                .clamp(-crate::steer::MAX_STEER, crate::steer::MAX_STEER),
-            _ => 0.0,
-        };
-        self.walk.targets_steered(clock, s, self.amp, steer)
+        self.walk.targets_steered(clock, s, self.amp, self.steer)
     }
 
     /// One step boundary: the active command moves towards the target, each component by at most
@@ -891,7 +891,7 @@ mod tests {
         // Told to turn, it lets go (the turn is the command's alone), and holds anew after.
         p.command(Command { wz: 0.2, ..forward }).unwrap();
         p.heard_heading(0.7);
-        assert_eq!(p.held, None);
+        assert!(p.hold.is_none());
         assert_eq!(p.hold_turn, 0.0);
     }
 

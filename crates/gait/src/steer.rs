@@ -58,12 +58,23 @@ pub struct HeadingFilter {
 impl HeadingFilter {
     /// A controller for `gait`'s heading hold, if it has one.
     pub fn of(gait: &Gait) -> Option<HeadingFilter> {
-        gait.heading.map(|hold| HeadingFilter {
+        gait.heading
+            .map(|hold| HeadingFilter::new(hold, gait.period()))
+    }
+
+    /// A controller with gain `hold` whose filter's time constant is `tau` (s).
+    pub fn new(hold: HeadingHold, tau: f64) -> HeadingFilter {
+        HeadingFilter {
             hold,
-            tau: gait.period(),
+            tau,
             reference: None,
             error: 0.0,
-        })
+        }
+    }
+
+    /// The filtered heading error (rad; 0 before the first update).
+    pub fn error(&self) -> f64 {
+        self.error
     }
 
     /// Updates the filter with the torso's yaw (rad) measured `dt` seconds after the previous

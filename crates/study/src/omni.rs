@@ -211,6 +211,8 @@ const TURN: [f64; 6] = [1.0, 0.75, 0.5, 0.25, 0.15, 0.1];
 const TURN_YAW: [f64; 8] = [0.3, 0.25, 0.2, 0.175, 0.15, 0.125, 0.1, 0.05];
 /// Strides of stepping in place while turning by hip yaw, besides the walk's own (those above it).
 const TURN_STRIDE_ZERO: [f64; 2] = [0.25, 0.5];
+/// A learned sideways walk's acceleration limit, as a share of its range per second.
+const SIDEWAYS_ACCEL: f64 = 0.25;
 /// The least sideways speed (m/s) a sidestep must reach each way to count.
 const MIN_SIDESTEP: f64 = 0.02;
 /// The least turning rate (rad/s) a turning candidate must reach each way to count.
@@ -350,13 +352,14 @@ fn sidestep(measure: &mut Measure, unit: OmniSettings) -> Option<Trial> {
 }
 
 /// Sidestepping by a learned sideways walk: the full command each way (its mirror image to the
-/// right), blended in over four seconds, both staying up and moving at least MIN_SIDESTEP their ways, at the slower way's
-/// speed; an error when it falls, barely moves or steps right (learn it with vy > 0).
+/// right), blended in over four seconds, both staying up and moving at least MIN_SIDESTEP their
+/// ways, at the slower way's speed; an error when it falls, barely moves or steps right (learn
+/// it with vy > 0).
 fn sideways_walk(measure: &mut Measure, unit: OmniSettings, name: &str) -> Result<Trial> {
     // Blended in as the walk will be (a quarter of the range per second, [`Terms::settings`]):
     // the K1's, switched on at once, fell in 10 of 10 trials, blended in over 4 s in none.
     let mut set = unit;
-    set.accel[1] = 0.25;
+    set.accel[1] = SIDEWAYS_ACCEL;
     let left = measure("sideways", 1.0, set, Command::from_array([0.0, 1.0, 0.0]));
     let right = measure("sideways", 1.0, set, Command::from_array([0.0, -1.0, 0.0]));
     let (l, r) = (left.achieved[1], right.achieved[1]);
@@ -519,7 +522,7 @@ impl Terms {
             accel: [
                 range.forward / 4.0,
                 if self.side.is_some_and(|t| t.term == "sideways") {
-                    range.lateral / 4.0
+                    range.lateral * SIDEWAYS_ACCEL
                 } else {
                     or_one(range.lateral)
                 },
