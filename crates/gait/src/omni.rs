@@ -42,6 +42,16 @@
 //!   in 8 of 10 trials, blended in 6 of 10, before [`OmniWalk::lateral_limit`]). The two walks
 //!   may have different periods; they are played at the same phase, which advances at the
 //!   blended period ((1 − |s_y|)·T + |s_y|·T_side), so the blend is continuous in time and in c.
+//! * **a learned backward walk** (`backward`, optional): a walk of its own that walks backwards
+//!   at the backward range (`tfswalk optimize --command -0.45,0,0`). A backward command then
+//!   blends the targets alike, (1 − u)·(the terms above stepping in place) + u·(the backward
+//!   walk), u = [`OmniSettings::backward_fraction`] of |vx| (with `backward_speeds`, the speeds
+//!   measured at u = ¼, ½, ¾, u follows them: the T1's walks backwards at 0.02 and 0.08 m/s at
+//!   a quarter and half of its walk, 0.42 m/s whole), at the blended period, and vx changes at
+//!   `backward_accel` while either command walks backwards. It sidesteps only below half its
+//!   share ([`OmniWalk::lateral_limit`]). Blending the two walks' parameters instead (one
+//!   pattern, one knee lift) fell far more: the T1 stopping from its backward range in 15 and 18
+//!   of 20 trials in process, against 2 of 20 blending the targets.
 //!
 //! Every term is affine in c (vx piecewise, at 0), so the targets are continuous in c; at c = (forward, 0, 0)
 //! the walk is the straight walk, bit for bit. A [`Player`] plays a walk under changing commands:
@@ -61,7 +71,7 @@
 
 use crate::model::Param;
 use crate::sidestep::Sidestep;
-use crate::steer::{HeadingFilter, HeadingHold};
+use crate::steer::{HeadingFilter, HeadingHold, MAX_STEER};
 use crate::tfs::{Gait, GaitJoint, JointTargets};
 use serde::{Deserialize, Serialize};
 
@@ -163,6 +173,19 @@ pub struct OmniSettings {
     pub yaw_roll: [[f64; 2]; 2],
     /// Largest change per second of the active command: (vx m/s², vy m/s², ωz rad/s²).
     pub accel: [f64; 3],
+    /// Backward speeds (m/s, positive) measured at a quarter, half and three quarters of a
+    /// learned backward walk's share; a backward command's share interpolates them (None:
+    /// affine). The T1's walks backwards at 0.02 and 0.07 m/s at a quarter and half of it
+    /// (0.38 m/s whole), so an affine share slowed it from 0.3 m/s to 0.1 within a few steps,
+    /// and it fell.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub backward_speeds: Option<[f64; 3]>,
+    /// Largest change per second of vx (m/s²) while the command walks backwards or is told to
+    /// (None: `accel[0]`): a learned backward walk stops more slowly than the straight walk
+    /// (the T1's, stopping from 0.38 m/s at 0.24 m/s², fell in 6 of 10 trials, at 0.05 m/s² in
+    /// none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub backward_accel: Option<f64>,
     /// Heading hold while the walk is not told to turn (rad/s of turning per rad of heading
     /// error, in [0, 20]; None: none): the heading the walk had when its turning command became
     /// 0 is held by turning against the error (low-pass filtered over a period), at most
@@ -191,6 +214,7 @@ impl OmniSettings {
             ("accel[0]", self.accel[0]),
             ("accel[1]", self.accel[1]),
             ("accel[2]", self.accel[2]),
+            ("backward_accel", self.backward_accel.unwrap_or(1.0)),
         ] {
             if !(v.is_finite() && v > 0.0 && v <= 100.0) {
                 return Err(format!("{name} = {v}: must be a number in (0, 100]"));
@@ -224,11 +248,16 @@ impl OmniSettings {
                 "heading_gain = {k}: must be a number in [0, 20] (rad/s per rad)"
             ));
         }
-        for (k, v) in self.forward_speeds.iter().flatten().enumerate() {
-            if !(v.is_finite() && (-100.0..=100.0).contains(v)) {
-                return Err(format!(
-                    "forward_speeds[{k}] = {v}: must be a number in [-100, 100] (m/s)"
-                ));
+        for (name, speeds) in [
+            ("forward_speeds", self.forward_speeds),
+            ("backward_speeds", self.backward_speeds),
+        ] {
+            for (k, v) in speeds.iter().flatten().enumerate() {
+                if !(v.is_finite() && (-100.0..=100.0).contains(v)) {
+                    return Err(format!(
+                        "{name}[{k}] = {v}: must be a number in [-100, 100] (m/s)"
+                    ));
+                }
             }
         }
         for (leg, pair) in self.yaw_roll.iter().enumerate() {
@@ -331,19 +360,31 @@ impl OmniSettings {
     /// `forward_speeds`, the piecewise-linear inverse of the speeds measured at u = 0, ¼, ½, ¾, 1
     /// (made strictly increasing, so the stride is continuous in vx).
     pub fn forward_fraction(&self, vx: f64) -> f64 {
-        let f = self.range.forward;
-        let Some(v) = self.forward_speeds else {
-            return vx / f;
-        };
-        let eps = 1e-3 * f;
-        let mut sp = [0.0, v[0], v[1], v[2], f];
-        for i in 1..4 {
-            sp[i] = sp[i].clamp(sp[i - 1] + eps, f - (4 - i) as f64 * eps);
-        }
-        let i = (0..3).find(|&i| vx <= sp[i + 1]).unwrap_or(3);
-        let w = ((vx - sp[i]) / (sp[i + 1] - sp[i])).clamp(0.0, 1.0);
-        0.25 * (i as f64 + w)
+        fraction(vx, self.range.forward, self.forward_speeds)
     }
+
+    /// The share of a learned backward walk (0 stepping in place, 1 the whole walk) that walks
+    /// backwards at `speed` (m/s, 0 ≤ speed ≤ range.backward): as [`Self::forward_fraction`]
+    /// with `backward_speeds`.
+    pub fn backward_fraction(&self, speed: f64) -> f64 {
+        fraction(speed, self.range.backward, self.backward_speeds)
+    }
+}
+
+/// The fraction u (0..=1) that moves at `v` (0 ≤ v ≤ `full`) when u = 1 moves at `full` and u =
+/// ¼, ½, ¾ at `speeds` (None: v/full): the piecewise-linear inverse, made strictly increasing.
+fn fraction(v: f64, full: f64, speeds: Option<[f64; 3]>) -> f64 {
+    let Some(at) = speeds else {
+        return v / full;
+    };
+    let eps = 1e-3 * full;
+    let mut sp = [0.0, at[0], at[1], at[2], full];
+    for i in 1..4 {
+        sp[i] = sp[i].clamp(sp[i - 1] + eps, full - (4 - i) as f64 * eps);
+    }
+    let i = (0..3).find(|&i| v <= sp[i + 1]).unwrap_or(3);
+    let w = ((v - sp[i]) / (sp[i + 1] - sp[i])).clamp(0.0, 1.0);
+    0.25 * (i as f64 + w)
 }
 
 /// Stopping from speed, the amplitudes stay whole until the stride's share of the way from
@@ -386,6 +427,9 @@ pub struct OmniWalk {
     /// A learned walk that steps left at `settings.range.lateral` (None: the sidestep term,
     /// `lateral_roll`, steps sideways); see the module's documentation.
     pub sideways: Option<Gait>,
+    /// A learned walk that walks backwards at `settings.range.backward` (None: the backward
+    /// stride, `backward_stride`, walks backwards); see the module's documentation.
+    pub backward: Option<Gait>,
 }
 
 impl Gait {
@@ -406,30 +450,96 @@ impl OmniWalk {
     /// The joint targets at time `t` (s since walking started) under scales `s` = (s_x, s_y,
     /// s_w) with every amplitude × `amp` (the stand/start ramp, 0..=1).
     pub fn targets(&self, t: f64, s: [f64; 3], amp: f64) -> JointTargets {
-        self.targets_steered(t, s, amp, 0.0)
+        self.targets_held(t, s, amp, 0.0)
     }
 
-    /// [`Self::targets`] with the sideways walk's heading hold steering it by `steer` (its left
-    /// leg's hip swing × (1 + steer), the right's × (1 − steer), [`Gait::steer`]).
-    pub fn targets_steered(&self, t: f64, s: [f64; 3], amp: f64, steer: f64) -> JointTargets {
-        let Some(side) = self.sideways.filter(|_| s[1] != 0.0) else {
+    /// The scales (stride s_x, sidestep s_y, turning s_w) of command `c`: the settings'
+    /// ([`OmniSettings::scales`]), except that with a backward walk a backward command's s_x is
+    /// minus that walk's share, −[`OmniSettings::backward_fraction`]`(|vx|)` (the straight
+    /// walk's terms then step in place).
+    pub fn scales(&self, c: Command) -> [f64; 3] {
+        let mut s = self.settings.scales(c);
+        let set = &self.settings;
+        if self.backward.is_some() && c.vx < 0.0 && set.range.backward > 0.0 {
+            s[0] = -set.backward_fraction(-c.vx);
+        }
+        s
+    }
+
+    /// The shares of the learned walks (sideways, backward) blended in under scales `s`, their
+    /// sum at most 1.
+    fn shares(&self, s: [f64; 3]) -> (f64, f64) {
+        let side = if self.sideways.is_some() {
+            s[1].abs().min(1.0)
+        } else {
+            0.0
+        };
+        let back = if self.backward.is_some() {
+            (-s[0]).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let sum = side + back;
+        if sum > 1.0 {
+            (side / sum, back / sum)
+        } else {
+            (side, back)
+        }
+    }
+
+    /// How far scales `s` are from stepping in place (0) to a full command's (1): the stride's
+    /// share of the way to the straight walk's, |s_y|, or a learned walk's share, the largest.
+    pub fn moving_share(&self, s: [f64; 3]) -> f64 {
+        let (side, back) = self.shares(s);
+        self.settings
+            .speed_share(s[0], s[2])
+            .max(s[1].abs())
+            .max(back)
+            .max(side)
+    }
+
+    /// [`Self::targets`] with the torso's heading `error` (rad, filtered; positive: turned
+    /// left) heard by the learned walks that hold their heading: each steers its stride by
+    /// clamp(−gain·error, ±[`crate::steer::MAX_STEER`]), as it was learned with
+    /// ([`Gait::steer`]).
+    pub fn targets_held(&self, t: f64, s: [f64; 3], amp: f64, error: f64) -> JointTargets {
+        let (us, ub) = self.shares(s);
+        if us == 0.0 && ub == 0.0 {
             let (mut cmd, yaw) = self.terms(t, s, amp);
             self.turn(t, yaw, &mut cmd);
             return cmd;
+        }
+        // The straight walk's terms, stepping in place under a backward walk and without the
+        // sidestep under a sideways walk.
+        let sx = if ub > 0.0 {
+            self.settings.stepping_stride(s[2])
+        } else {
+            s[0]
         };
-        let u = s[1].abs().min(1.0);
-        let (mut out, yaw) = self.terms(t, [s[0], 0.0, s[2]], amp);
+        let sy = if self.sideways.is_some() { 0.0 } else { s[1] };
+        let (mut out, yaw) = self.terms(t, [sx, sy, s[2]], amp);
         self.turn(t, yaw, &mut out);
-        let mut side = side;
-        if s[1] < 0.0 {
-            side.sidestep = side.sidestep.map(|st| st.mirrored());
+        for a in out.iter_mut() {
+            *a *= 1.0 - us - ub;
         }
-        let mut other = side.targets_scaled(t / self.gait.period() * side.period(), amp);
-        if steer != 0.0 {
-            side.steer(&mut other, steer);
-        }
-        for (a, b) in out.iter_mut().zip(other) {
-            *a = (1.0 - u) * *a + u * b;
+        let learned = [(self.sideways, us, s[1] < 0.0), (self.backward, ub, false)];
+        for (walk, u, mirror) in learned {
+            let Some(mut walk) = walk.filter(|_| u > 0.0) else {
+                continue;
+            };
+            if mirror {
+                walk.sidestep = walk.sidestep.map(|st| st.mirrored());
+            }
+            let mut other = walk.targets_scaled(t / self.gait.period() * walk.period(), amp);
+            if let Some(hold) = walk.heading {
+                let steer = (-hold.gain * error).clamp(-MAX_STEER, MAX_STEER);
+                if steer != 0.0 {
+                    walk.steer(&mut other, steer);
+                }
+            }
+            for (a, b) in out.iter_mut().zip(other) {
+                *a += u * b;
+            }
         }
         out
     }
@@ -441,26 +551,34 @@ impl OmniWalk {
     /// in none under this), else [`OmniSettings::lateral_limit`].
     pub fn lateral_limit(&self, vx: f64) -> f64 {
         let set = &self.settings;
+        let below = |u: f64| set.range.lateral * (1.0 - u / SIDEWAYS_BELOW).max(0.0);
+        if vx < 0.0 && self.backward.is_some() && set.range.backward > 0.0 {
+            return below((-vx / set.range.backward).min(1.0));
+        }
         if self.sideways.is_none() {
             return set.lateral_limit(vx);
         }
         if vx <= 0.0 || set.range.forward <= 0.0 {
             return set.range.lateral;
         }
-        let u = set
-            .forward_fraction(vx.min(set.range.forward))
-            .clamp(0.0, 1.0);
-        set.range.lateral * (1.0 - u / SIDEWAYS_BELOW).max(0.0)
+        below(
+            set.forward_fraction(vx.min(set.range.forward))
+                .clamp(0.0, 1.0),
+        )
     }
 
-    /// The period (s) the pattern plays at under scales `s`: the straight walk's, or, with a
-    /// sideways walk, blended towards its period by |s_y|.
+    /// The period (s) the pattern plays at under scales `s`: the straight walk's, blended
+    /// towards each learned walk's by its share.
     pub fn period(&self, s: [f64; 3]) -> f64 {
         let t = self.gait.period();
-        match self.sideways {
-            Some(side) => t + s[1].abs().min(1.0) * (side.period() - t),
-            None => t,
+        let (us, ub) = self.shares(s);
+        let mut p = t;
+        for (walk, u) in [(self.sideways, us), (self.backward, ub)] {
+            if let Some(w) = walk.filter(|_| u > 0.0) {
+                p += u * (w.period() - t);
+            }
         }
+        p
     }
 
     /// The straight walk's terms at time `t`: stride, differential stride and the sidestep
@@ -532,12 +650,12 @@ pub struct Player {
     /// period, so the straight walk's clock runs ahead of or behind the time walked.
     offset: f64,
     /// Heading hold: the filter of the heading error from the heading held (None: not
-    /// holding; its gain the sideways walk's heading hold, 0 without one), when the heading was
-    /// last heard (s), the turning it asks for (rad/s) and the sideways walk's stride steer.
+    /// holding), when the heading was last heard (s), the turning it asks for (rad/s) and the
+    /// filtered error the learned walks that hold their heading steer against.
     hold: Option<HeadingFilter>,
     heard_t: f64,
     hold_turn: f64,
-    steer: f64,
+    error: f64,
 }
 
 impl Player {
@@ -554,34 +672,37 @@ impl Player {
             hold: None,
             heard_t: 0.0,
             hold_turn: 0.0,
-            steer: 0.0,
+            error: 0.0,
         }
     }
 
     /// Hears the torso's heading (rad; any fixed frame) after the targets of time `last_t`
     /// were played: with `heading_gain`, while neither the command asked for nor the one played
     /// turns, the walk turns against the filtered error from the heading it had when that began
-    /// (see [`OmniSettings::heading_gain`]), and a sideways walk with heading hold
-    /// ([`crate::HeadingHold`]) steers its stride against it as it was learned to; a turning
-    /// command, or standing, lets go.
+    /// (see [`OmniSettings::heading_gain`]), and a learned walk (sideways, backward) with
+    /// heading hold ([`crate::HeadingHold`]) steers its stride against it as it was learned to;
+    /// a turning command, or standing, lets go.
     pub fn heard_heading(&mut self, yaw: f64) {
         let set = &self.walk.settings;
-        let side_hold = self.walk.sideways.and_then(|w| w.heading);
+        let learned_hold = [self.walk.sideways, self.walk.backward]
+            .iter()
+            .flatten()
+            .any(|w| w.heading.is_some());
         let holding = self.target.wz == 0.0 && self.active.wz == 0.0 && self.amp > 0.0;
-        if !holding || (set.heading_gain.is_none() && side_hold.is_none()) {
-            (self.hold, self.hold_turn, self.steer) = (None, 0.0, 0.0);
+        if !holding || (set.heading_gain.is_none() && !learned_hold) {
+            (self.hold, self.hold_turn, self.error) = (None, 0.0, 0.0);
             self.heard_t = self.last_t;
             return;
         }
         let dt = (self.last_t - self.heard_t).max(0.0);
         self.heard_t = self.last_t;
         let period = self.walk.gait.period();
-        let filter = self.hold.get_or_insert_with(|| {
-            HeadingFilter::new(side_hold.unwrap_or(HeadingHold { gain: 0.0 }), period)
-        });
-        let steer = filter.update(yaw, dt);
+        let filter = self
+            .hold
+            .get_or_insert_with(|| HeadingFilter::new(HeadingHold { gain: 0.0 }, period));
+        filter.update(yaw, dt);
         let error = filter.error();
-        self.steer = if side_hold.is_some() { steer } else { 0.0 };
+        self.error = if learned_hold { error } else { 0.0 };
         let most = HOLD_SHARE * set.range.turn;
         self.hold_turn = match set.heading_gain {
             Some(gain) if set.range.turn > 0.0 => (-gain * error).clamp(-most, most),
@@ -621,7 +742,7 @@ impl Player {
         let dt = (t - self.last_t).max(0.0);
         self.last_t = t;
         let period = self.walk.gait.period();
-        let played = self.walk.period(self.walk.settings.scales(self.active));
+        let played = self.walk.period(self.walk.scales(self.active));
         if played != period {
             self.offset += dt * (period / played - 1.0);
         }
@@ -630,13 +751,13 @@ impl Player {
         let step = (clock / half).floor() as i64;
         while self.step < step {
             self.step += 1;
-            self.advance(self.walk.period(self.walk.settings.scales(self.active)) / 2.0);
+            self.advance(self.walk.period(self.walk.scales(self.active)) / 2.0);
         }
         // Lower the amplitudes for the zero command, raise them for any other. While the stride
         // slows from walking (or the sidestep from stepping sideways) they stay at least at its
         // share of the way from stepping in place to the straight walk's (or to the sideways
         // range), so a walk stops from speed by slowing down, not by lowering its legs at speed.
-        let mut s = self.walk.settings.scales(self.active);
+        let mut s = self.walk.scales(self.active);
         if self.hold_turn != 0.0 {
             s[2] = (s[2] + self.hold_turn / self.walk.settings.range.turn).clamp(-1.0, 1.0);
         }
@@ -644,29 +765,34 @@ impl Player {
         let ramp = (self.walk.gait.startup.ramp_steps * half).max(1e-9);
         let goal = if stand { 0.0 } else { 1.0 };
         let rate = dt / ramp;
-        let moving = self.walk.settings.speed_share(s[0], s[2]).max(s[1].abs());
+        let moving = self.walk.moving_share(s);
         let slowing = (moving / SLOWING_SHARE).min(1.0).min(self.amp);
         self.amp = if goal > self.amp {
             (self.amp + rate).min(goal)
         } else {
             (self.amp - rate).max(goal.max(slowing))
         };
-        // The sideways walk's own heading hold, as it was learned with (crate::steer).
-        self.walk.targets_steered(clock, s, self.amp, self.steer)
+        // The learned walks' own heading hold, as they were learned with (crate::steer).
+        self.walk.targets_held(clock, s, self.amp, self.error)
     }
 
     /// One step boundary: the active command moves towards the target, each component by at most
-    /// its acceleration × `half` (s).
+    /// its acceleration × `half` (s) (vx by `backward_accel` where the walk has one and either
+    /// command walks backwards).
     fn advance(&mut self, half: f64) {
         let a = self.active.to_array();
         let g = self.target.to_array();
         let mut out = [0.0; 3];
+        let set = &self.walk.settings;
         for i in 0..3 {
-            let most = self.walk.settings.accel[i] * half;
+            let accel = match set.backward_accel {
+                Some(back) if i == 0 && (a[0] < 0.0 || g[0] < 0.0) => back,
+                _ => set.accel[i],
+            };
+            let most = accel * half;
             out[i] = a[i] + (g[i] - a[i]).clamp(-most, most);
         }
         // The in-place terms' limits at the new forward speed (turn_limit, lateral_limit).
-        let set = &self.walk.settings;
         let share = set.in_place_share(out[0]);
         let (side, turn) = (self.walk.lateral_limit(out[0]), set.range.turn * share);
         out[1] = out[1].clamp(-side, side);
@@ -700,9 +826,12 @@ mod tests {
                 turn_yaw: 0.2,
                 yaw_roll: [[0.5, -0.1], [0.4, -0.2]],
                 accel: [0.5, 0.5, 2.0],
+                backward_speeds: None,
+                backward_accel: None,
                 heading_gain: None,
             },
             sideways: None,
+            backward: None,
         }
     }
 
@@ -724,7 +853,7 @@ mod tests {
     /// Asserts that `w`'s targets move by less than 1e-5 rad when any command component moves
     /// 1e-7 either way, at a few commands (through 0 and away from it).
     fn assert_continuous(w: &OmniWalk) {
-        let at = |c: Command| w.targets(1.234, w.settings.scales(c), 1.0);
+        let at = |c: Command| w.targets(1.234, w.scales(c), 1.0);
         for base in [
             Command::STOP,
             Command {
@@ -829,6 +958,7 @@ mod tests {
             walk: preset("paper:robonova-cm-pso").unwrap(),
             omni: walk().settings,
             sideways: Some(side.clone()),
+            backward: None,
             description: None,
             provenance: None,
         };
@@ -893,6 +1023,121 @@ mod tests {
         p.heard_heading(0.7);
         assert!(p.hold.is_none());
         assert_eq!(p.hold_turn, 0.0);
+    }
+
+    /// `walk()` with a backward walk of its own: another period, a lean and a backward swing.
+    fn with_backward() -> OmniWalk {
+        let mut w = walk();
+        let mut back = w.gait;
+        back.params.set(Param::T, 1.2 * w.gait.period());
+        back.params
+            .set(Param::Oh, back.params.get(Param::Oh) + 0.05);
+        back.params.set(Param::A, -back.params.get(Param::A));
+        w.backward = Some(back);
+        w.settings.backward_accel = Some(0.05);
+        w
+    }
+
+    #[test]
+    fn a_backward_walk_is_blended_in_continuously_from_stepping_in_place() {
+        let w = with_backward();
+        let back = w.backward.unwrap();
+        let set = w.settings;
+        assert_continuous(&w);
+        let c = |vx: f64, vy: f64| Command { vx, vy, wz: 0.0 };
+        // A backward command's stride scale is minus the backward walk's share; forward ones
+        // are as without it.
+        assert_eq!(w.scales(c(-set.range.backward, 0.0))[0], -1.0);
+        assert_eq!(w.scales(c(-0.5 * set.range.backward, 0.0))[0], -0.5);
+        assert_eq!(w.scales(c(0.2, 0.0)), walk().scales(c(0.2, 0.0)));
+        // At the full backward command it is the backward walk at the same phase.
+        let t = 2.0 + 0.3 * w.gait.period();
+        let tb = t / w.gait.period() * back.period();
+        assert_eq!(
+            w.targets(t, [-1.0, 0.0, 0.0], 1.0),
+            back.targets_scaled(tb, 1.0)
+        );
+        // Halfway, halfway between stepping in place and it; the period blends alike.
+        let still = walk().targets(t, [set.stride_zero, 0.0, 0.0], 1.0);
+        let half = w.targets(t, [-0.5, 0.0, 0.0], 1.0);
+        let full = back.targets_scaled(tb, 1.0);
+        for j in 0..half.len() {
+            assert!(
+                (half[j] - 0.5 * (still[j] + full[j])).abs() < 1e-12,
+                "joint {j}"
+            );
+        }
+        assert!((w.period([-0.5, 0.0, 0.0]) - 1.1 * w.gait.period()).abs() < 1e-12);
+        // It sidesteps only below half of the way to the backward range, and the shares of a
+        // sideways and a backward walk together never exceed the whole.
+        assert_eq!(w.lateral_limit(-0.5 * set.range.backward), 0.0);
+        let quarter = w.lateral_limit(-0.25 * set.range.backward);
+        assert!((quarter - 0.5 * set.range.lateral).abs() < 1e-12);
+        let mut both = w;
+        both.sideways = with_sideways().sideways;
+        let (us, ub) = both.shares([-0.8, 0.6, 0.0]);
+        assert!((us + ub - 1.0).abs() < 1e-12 && us < 0.6 && ub < 0.8);
+        // Stopping from backwards keeps the legs swinging while the backward walk's share falls.
+        assert_eq!(w.moving_share([-0.4, 0.0, 0.0]), 0.4);
+        let mut p = Player::new(w);
+        p.command(c(-set.range.backward, 0.0)).unwrap();
+        let mut k = 0;
+        while p.active().vx > -set.range.backward || p.amplitude() < 1.0 {
+            p.targets(k as f64 * 0.01);
+            k += 1;
+        }
+        p.command(Command::STOP).unwrap();
+        // It slows at the backward rate, 0.05 m/s² (not accel[0], 0.5 m/s²), a step at a time.
+        let (before, mut t) = (p.active().vx, k as f64 * 0.01);
+        while p.active().vx == before {
+            p.targets(t);
+            t += 0.01;
+        }
+        let slowed = p.active().vx - before;
+        assert!(
+            (slowed - 0.05 * back.period() / 2.0).abs() < 1e-9,
+            "{slowed}"
+        );
+        while p.active().vx < -0.5 * set.range.backward {
+            p.targets(k as f64 * 0.01);
+            k += 1;
+        }
+        assert_eq!(
+            p.amplitude(),
+            1.0,
+            "still walking at half the backward speed"
+        );
+        for _ in 0..2000 {
+            p.targets(k as f64 * 0.01);
+            k += 1;
+        }
+        assert_eq!((p.active(), p.amplitude()), (Command::STOP, 0.0));
+    }
+
+    #[test]
+    fn an_omni_file_carries_its_backward_walk() {
+        let mut back = preset("paper:robonova-cm-pso").unwrap();
+        // A backward swing lies outside the paper's table: a walk learned in a space of its own.
+        back.params.set(Param::A, -0.1);
+        back.space = None;
+        let file = OmniFile {
+            walk: preset("paper:robonova-cm-pso").unwrap(),
+            omni: walk().settings,
+            sideways: None,
+            backward: Some(back.clone()),
+            description: None,
+            provenance: None,
+        };
+        let text = file.to_json().to_string();
+        let read = OmniFile::from_json(&text).unwrap();
+        assert_eq!(read, file);
+        assert_eq!(read.omni_walk().backward, Some(back.gait()));
+        let named = serde_json::json!({"walk": "paper:robonova-cm-pso", "omni": walk().settings,
+            "backward": "no-such-walk"});
+        assert_eq!(
+            OmniFile::from_json(&named.to_string()).unwrap_err(),
+            "field 'backward': 'no-such-walk' is not a preset (a walk file's object goes inline)"
+        );
     }
 
     #[test]
@@ -1291,6 +1536,9 @@ pub struct OmniFile {
     /// A learned walk that steps left at the sideways range (`"sideways"`: a preset name or a
     /// gait file's object); absent: the sidestep term steps sideways.
     pub sideways: Option<crate::GaitFile>,
+    /// A learned walk that walks backwards at the backward range (`"backward"`: a preset name or
+    /// a gait file's object); absent: the backward stride walks backwards.
+    pub backward: Option<crate::GaitFile>,
     /// Free text.
     pub description: Option<String>,
     /// Where it came from, free-form JSON.
@@ -1304,6 +1552,8 @@ struct OmniWire {
     omni: OmniSettings,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     sideways: Option<serde_json::Value>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    backward: Option<serde_json::Value>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     description: Option<String>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -1334,11 +1584,17 @@ impl OmniFile {
             .as_ref()
             .map(|v| walk_of("sideways", v))
             .transpose()?;
+        let backward = wire
+            .backward
+            .as_ref()
+            .map(|v| walk_of("backward", v))
+            .transpose()?;
         wire.omni.check().map_err(|e| format!("omni.{e}"))?;
         Ok(OmniFile {
             walk,
             omni: wire.omni,
             sideways,
+            backward,
             description: wire.description,
             provenance: wire.provenance,
         })
@@ -1350,6 +1606,7 @@ impl OmniFile {
             walk: self.walk.to_json(),
             omni: self.omni,
             sideways: self.sideways.as_ref().map(|w| w.to_json()),
+            backward: self.backward.as_ref().map(|w| w.to_json()),
             description: self.description.clone(),
             provenance: self.provenance.clone(),
         })
@@ -1362,6 +1619,7 @@ impl OmniFile {
             gait: self.walk.gait(),
             settings: self.omni,
             sideways: self.sideways.as_ref().map(|w| w.gait()),
+            backward: self.backward.as_ref().map(|w| w.gait()),
         }
     }
 }

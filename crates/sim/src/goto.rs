@@ -305,6 +305,8 @@ pub(crate) mod tests {
             turn_yaw: 0.0,
             yaw_roll: [[0.0; 2]; 2],
             accel: [0.5, 0.5, 2.0],
+            backward_speeds: None,
+            backward_accel: None,
             heading_gain: None,
         }
     }

@@ -35,6 +35,10 @@ pub struct LearnConfig {
     /// command blends to it instead of the sidestep term's hip roll candidates.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub sideways: Option<String>,
+    /// A learned walk that walks backwards (preset or gait file; `--backward`): the walk's
+    /// backward command blends to it instead of the backward stride's candidates.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub backward: Option<String>,
     /// Heading hold while not turning (`--heading-gain`, rad/s per rad; None: none), measured
     /// with and written into the omni walk ([`OmniSettings::heading_gain`]).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -57,6 +61,7 @@ impl Default for LearnConfig {
             robot: "robonova".into(),
             walk: None,
             sideways: None,
+            backward: None,
             heading_gain: None,
             trials: 5,
             seconds: 8.0,
@@ -70,8 +75,8 @@ impl Default for LearnConfig {
 /// One candidate measured.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Trial {
-    /// The term ("forward", "stepping", "stride", "backward", "lateral", "turn_yaw", "turn",
-    /// "turn_fast").
+    /// The term ("forward", "stepping", "stride", "backward", "backward_walk",
+    /// "backward_share", "sideways", "lateral", "turn_yaw", "turn", "turn_fast").
     pub term: &'static str,
     /// The candidate scale.
     pub value: f64,
@@ -211,8 +216,14 @@ const TURN: [f64; 6] = [1.0, 0.75, 0.5, 0.25, 0.15, 0.1];
 const TURN_YAW: [f64; 8] = [0.3, 0.25, 0.2, 0.175, 0.15, 0.125, 0.1, 0.05];
 /// Strides of stepping in place while turning by hip yaw, besides the walk's own (those above it).
 const TURN_STRIDE_ZERO: [f64; 2] = [0.25, 0.5];
-/// A learned sideways walk's acceleration limit, as a share of its range per second.
+/// A learned sideways walk's acceleration limit, as a share of its range per second; a learned
+/// backward walk is measured blended in at it.
 const SIDEWAYS_ACCEL: f64 = 0.25;
+/// A learned backward walk's acceleration limit, as a share of its range per second (the T1's
+/// stopping from its range in 1.6 s fell in 6 of 10 trials, in 7.6 s in none).
+const BACKWARD_ACCEL: f64 = 0.125;
+/// The least backward speed (m/s) a learned backward walk must reach to count.
+const MIN_BACKWARD: f64 = 0.02;
 /// The least sideways speed (m/s) a sidestep must reach each way to count.
 const MIN_SIDESTEP: f64 = 0.02;
 /// The least turning rate (rad/s) a turning candidate must reach each way to count.
@@ -287,6 +298,8 @@ fn unit_settings(yaw_roll: [[f64; 2]; 2]) -> OmniSettings {
         turn_yaw: 0.0,
         yaw_roll,
         accel: [100.0, 100.0, 100.0],
+        backward_speeds: None,
+        backward_accel: None,
         heading_gain: None,
     }
 }
@@ -375,6 +388,49 @@ fn sideways_walk(measure: &mut Measure, unit: OmniSettings, name: &str) -> Resul
     let mut t = left;
     t.achieved[1] = l.min(-r);
     Ok(t)
+}
+
+/// Walking backwards by a learned backward walk: the full backward command, blended in over four
+/// seconds (as a sideways walk; it is played blended in and out at [`BACKWARD_ACCEL`]), staying up and moving backwards at least MIN_BACKWARD; an error otherwise.
+fn backward_walk(measure: &mut Measure, unit: OmniSettings, name: &str) -> Result<Trial> {
+    let mut set = unit;
+    set.accel[0] = SIDEWAYS_ACCEL;
+    let t = measure(
+        "backward_walk",
+        1.0,
+        set,
+        Command::from_array([-1.0, 0.0, 0.0]),
+    );
+    if t.falls > 0 || t.achieved[0] > -MIN_BACKWARD {
+        bail!(
+            "--backward {name}: walking backwards it moved {:+.3} m/s ({} trials fell); a \
+             backward walk must walk backwards at least {MIN_BACKWARD} m/s with no falls",
+            t.achieved[0],
+            t.falls
+        );
+    }
+    Ok(t)
+}
+
+/// The backward speeds (m/s, positive) a quarter, half and three quarters of a learned backward
+/// walk's share (blended in as [`backward_walk`] measures it); `None` when one of them falls.
+fn backward_speeds(measure: &mut Measure, unit: OmniSettings) -> Option<[f64; 3]> {
+    let mut set = unit;
+    set.accel[0] = SIDEWAYS_ACCEL;
+    let mut at = [0.0; 3];
+    for (k, u) in [0.25, 0.5, 0.75].into_iter().enumerate() {
+        let t = measure(
+            "backward_share",
+            u,
+            set,
+            Command::from_array([-u, 0.0, 0.0]),
+        );
+        if t.falls > 0 {
+            return None;
+        }
+        at[k] = -t.achieved[0];
+    }
+    Some(at)
 }
 
 /// Turning by hip yaw: at each stride of stepping while turning (`zero`, then the larger of
@@ -472,6 +528,7 @@ struct Terms {
     zero: f64,
     forward_speeds: Option<[f64; 3]>,
     back: Option<Trial>,
+    backward_speeds: Option<[f64; 3]>,
     side: Option<Trial>,
     /// Turning in place: by hip yaw (term "turn_yaw") or by the differential stride ("turn").
     turn: Option<Trial>,
@@ -495,8 +552,13 @@ impl Terms {
             range,
             stride_zero: self.zero,
             forward_speeds: self.forward_speeds,
-            // Without a backward command the stride never goes below stepping in place.
-            backward_stride: self.back.map_or(-self.zero, |t| t.value),
+            backward_speeds: self.backward_speeds,
+            // Without a backward command (or with a backward walk, which steps in place
+            // beneath it) the stride never goes below stepping in place.
+            backward_stride: self
+                .back
+                .filter(|t| t.term == "backward")
+                .map_or(-self.zero, |t| t.value),
             lateral_roll: self
                 .side
                 .filter(|t| t.term == "lateral")
@@ -528,6 +590,10 @@ impl Terms {
                 },
                 or_one(range.turn),
             ],
+            backward_accel: self
+                .back
+                .filter(|t| t.term == "backward_walk")
+                .map(|_| range.backward * BACKWARD_ACCEL),
             heading_gain: self.heading_gain,
         }
     }
@@ -550,6 +616,7 @@ pub fn learn(
         .unwrap_or_else(|| format!("learned:{}", robot.name()));
     let base = load_gait(&walk_name)?;
     let sideways = config.sideways.as_deref().map(load_gait).transpose()?;
+    let backward = config.backward.as_deref().map(load_gait).transpose()?;
     let ev = Evaluator::new(
         robot.clone(),
         config.protocol.resolve_commanded("omni learn")?,
@@ -598,6 +665,7 @@ pub fn learn(
             gait: base.gait(),
             settings,
             sideways: sideways.as_ref().map(|w| w.gait()),
+            backward: backward.as_ref().map(|w| w.gait()),
         };
         let steps = [Step::Drive {
             command: c,
@@ -646,18 +714,25 @@ pub fn learn(
         ..unit
     };
     let forward_speeds = forward_speeds(&mut measure, unit);
-    let back = largest(
-        &mut measure,
-        unit,
-        "backward",
-        &BACKWARD,
-        |s, b| OmniSettings {
-            backward_stride: b,
-            ..s
-        },
-        [-1.0, 0.0, 0.0],
-        |t| t.achieved[0] < 0.0,
-    );
+    let back = match &config.backward {
+        Some(name) => Some(backward_walk(&mut measure, unit, name)?),
+        None => largest(
+            &mut measure,
+            unit,
+            "backward",
+            &BACKWARD,
+            |s, b| OmniSettings {
+                backward_stride: b,
+                ..s
+            },
+            [-1.0, 0.0, 0.0],
+            |t| t.achieved[0] < 0.0,
+        ),
+    };
+    let backward_speeds = config
+        .backward
+        .as_ref()
+        .and_then(|_| backward_speeds(&mut measure, unit));
     let side = match &config.sideways {
         Some(name) => Some(sideways_walk(&mut measure, unit, name)?),
         None => sidestep(&mut measure, unit),
@@ -685,6 +760,7 @@ pub fn learn(
         zero,
         forward_speeds,
         back,
+        backward_speeds,
         side,
         turn,
         turn_stride_fast,
@@ -696,6 +772,7 @@ pub fn learn(
         walk: base,
         omni: settings,
         sideways,
+        backward,
         description: Some(format!(
             "omni walk of {} on {}: measured by tfswalk omni learn",
             walk_name,
@@ -709,6 +786,10 @@ pub fn learn(
                     .sideways
                     .as_ref()
                     .map_or(String::new(), |w| format!(" --sideways {w}"))
+                    + &config
+                        .backward
+                        .as_ref()
+                        .map_or(String::new(), |w| format!(" --backward {w}"))
                     + &config
                         .heading_gain
                         .map_or(String::new(), |k| format!(" --heading-gain {k}")),

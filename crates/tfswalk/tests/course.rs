@@ -167,7 +167,8 @@ fn bad_courses_and_walks_fail_with_one_clear_line() {
         assert!(err.contains(needle), "'{err}' lacks '{needle}'");
         assert_eq!(err.trim().lines().count(), 1, "{err}");
     };
-    // omni learn's sideways walk must step sideways; its heading gain has a range.
+    // omni learn's sideways walk must step sideways, its backward walk walk backwards; its
+    // heading gain has a range.
     let learn = [
         "omni",
         "learn",
@@ -191,6 +192,15 @@ fn bad_courses_and_walks_fail_with_one_clear_line() {
     let last = err.trim().lines().last().unwrap();
     assert!(
         last.starts_with("error: --sideways learned:nao: stepping left it moved"),
+        "{err}"
+    );
+    // So does a backward walk that walks forwards.
+    let o = tfswalk(&[&learn[..], &["--backward", "learned:nao", "--out", out]].concat());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && !err.contains("panicked"), "{err}");
+    let last = err.trim().lines().last().unwrap();
+    assert!(
+        last.starts_with("error: --backward learned:nao: walking backwards it moved +"),
         "{err}"
     );
     let walk = ["course", "--robot", "nao", "--walk", "omni:nao", "--course"];

@@ -158,6 +158,12 @@ pub struct LearnArgs {
     /// the sideways range and it ships inside the omni file (docs/omni.md)
     #[arg(long, value_name = "WALK")]
     pub sideways: Option<String>,
+    /// A learned walk that walks backwards (a preset or gait file, e.g. from `tfswalk optimize
+    /// --command -0.45,0,0`): backward commands blend to it instead of the backward stride; its
+    /// speed, blended in over four seconds, is measured as the backward range and it ships
+    /// inside the omni file (docs/omni.md)
+    #[arg(long, value_name = "WALK")]
+    pub backward: Option<String>,
     /// Heading hold while the walk is not told to turn: rad/s of turning against each rad of
     /// (filtered) heading error, at most a quarter of the turning range (0 to 20; default none).
     /// Measured with and written into the omni walk ("heading_gain"; docs/omni.md)
@@ -195,6 +201,7 @@ pub fn run_omni(c: OmniCmd) -> Result<()> {
         robot: a.robot.clone(),
         walk: a.walk.clone(),
         sideways: a.sideways.clone(),
+        backward: a.backward.clone(),
         heading_gain: a.heading_gain,
         trials: a.trials,
         seconds: a.seconds,
