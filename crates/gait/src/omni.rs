@@ -46,12 +46,12 @@
 //!   at the backward range (`tfswalk optimize --command -0.45,0,0`). A backward command then
 //!   blends the targets alike, (1 − u)·(the terms above stepping in place) + u·(the backward
 //!   walk), u = [`OmniSettings::backward_fraction`] of |vx| (with `backward_speeds`, the speeds
-//!   measured at u = ¼, ½, ¾, u follows them: the T1's walks backwards at 0.02 and 0.08 m/s at
-//!   a quarter and half of its walk, 0.42 m/s whole), at the blended period, and vx changes at
+//!   measured at u = ¼, ½, ¾, u follows them: the T1's walks backwards at 0.023, 0.085 and
+//!   0.188 m/s there, 0.445 m/s whole), at the blended period, and vx changes at
 //!   `backward_accel` while either command walks backwards. It sidesteps only below half its
 //!   share ([`OmniWalk::lateral_limit`]). Blending the two walks' parameters instead (one
-//!   pattern, one knee lift) fell far more: the T1 stopping from its backward range in 15 and 18
-//!   of 20 trials in process, against 2 of 20 blending the targets.
+//!   pattern, one knee lift) fell far more: a first T1 walk stopping from its backward range in
+//!   15 and 18 of 20 trials in process, against 2 of 20 blending the targets.
 //!
 //! Every term is affine in c (vx piecewise, at 0), so the targets are continuous in c; at c = (forward, 0, 0)
 //! the walk is the straight walk, bit for bit. A [`Player`] plays a walk under changing commands:
@@ -175,15 +175,14 @@ pub struct OmniSettings {
     pub accel: [f64; 3],
     /// Backward speeds (m/s, positive) measured at a quarter, half and three quarters of a
     /// learned backward walk's share; a backward command's share interpolates them (None:
-    /// affine). The T1's walks backwards at 0.02 and 0.07 m/s at a quarter and half of it
-    /// (0.38 m/s whole), so an affine share slowed it from 0.3 m/s to 0.1 within a few steps,
-    /// and it fell.
+    /// affine). The T1's walks backwards at 0.023, 0.085 and 0.188 m/s there (0.445 m/s
+    /// whole): with an affine share a command of −0.22 m/s would walk at −0.085.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub backward_speeds: Option<[f64; 3]>,
     /// Largest change per second of vx (m/s²) while the command walks backwards or is told to
     /// (None: `accel[0]`): a learned backward walk stops more slowly than the straight walk
-    /// (the T1's, stopping from 0.38 m/s at 0.24 m/s², fell in 6 of 10 trials, at 0.05 m/s² in
-    /// none).
+    /// (a first T1 walk, stopping from 0.38 m/s at 0.24 m/s², fell in 6 of 10 trials in
+    /// process, at 0.05 m/s² in none).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub backward_accel: Option<f64>,
     /// Heading hold while the walk is not told to turn (rad/s of turning per rad of heading
@@ -548,12 +547,14 @@ impl OmniWalk {
     /// its range × max(0, 1 − u/[`SIDEWAYS_BELOW`]), u = `forward_fraction(vx)` (a walk learned
     /// to step sideways blends badly into one at speed: the T1's random course fell in 6 of 10
     /// trials in process with both of the league's loops under [`OmniSettings::lateral_limit`],
-    /// in none under this), else [`OmniSettings::lateral_limit`].
+    /// in none under this), else [`OmniSettings::lateral_limit`]; walking backwards with a
+    /// backward walk, the same with u = `backward_fraction(|vx|)`, its share.
     pub fn lateral_limit(&self, vx: f64) -> f64 {
         let set = &self.settings;
         let below = |u: f64| set.range.lateral * (1.0 - u / SIDEWAYS_BELOW).max(0.0);
         if vx < 0.0 && self.backward.is_some() && set.range.backward > 0.0 {
-            return below((-vx / set.range.backward).min(1.0));
+            let back = (-vx).min(set.range.backward);
+            return below(set.backward_fraction(back).clamp(0.0, 1.0));
         }
         if self.sideways.is_none() {
             return set.lateral_limit(vx);

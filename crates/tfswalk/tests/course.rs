@@ -167,8 +167,7 @@ fn bad_courses_and_walks_fail_with_one_clear_line() {
         assert!(err.contains(needle), "'{err}' lacks '{needle}'");
         assert_eq!(err.trim().lines().count(), 1, "{err}");
     };
-    // omni learn's sideways walk must step sideways, its backward walk walk backwards; its
-    // heading gain has a range.
+    // omni learn's heading gain has a range.
     let learn = [
         "omni",
         "learn",
@@ -185,24 +184,24 @@ fn bad_courses_and_walks_fail_with_one_clear_line() {
         &[&learn[..], &["--heading-gain", "50", "--out", out]].concat(),
         "--heading-gain: 50: must be a number in [0, 20] (rad/s per rad)",
     );
-    // The sideways walk's error comes last, after the progress lines of the stages before it.
-    let o = tfswalk(&[&learn[..], &["--sideways", "learned:nao", "--out", out]].concat());
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success() && !err.contains("panicked"), "{err}");
-    let last = err.trim().lines().last().unwrap();
-    assert!(
-        last.starts_with("error: --sideways learned:nao: stepping left it moved"),
-        "{err}"
-    );
-    // So does a backward walk that walks forwards.
-    let o = tfswalk(&[&learn[..], &["--backward", "learned:nao", "--out", out]].concat());
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success() && !err.contains("panicked"), "{err}");
-    let last = err.trim().lines().last().unwrap();
-    assert!(
-        last.starts_with("error: --backward learned:nao: walking backwards it moved +"),
-        "{err}"
-    );
+    // A learned walk's error comes last, after the progress lines of the stages before it: the
+    // sideways walk must step left, the backward walk walk backwards (learned:nao does neither).
+    for (flag, needle) in [
+        (
+            "--sideways",
+            "error: --sideways learned:nao: stepping left it moved",
+        ),
+        (
+            "--backward",
+            "error: --backward learned:nao: walking backwards it moved +",
+        ),
+    ] {
+        let o = tfswalk(&[&learn[..], &[flag, "learned:nao", "--out", out]].concat());
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && !err.contains("panicked"), "{err}");
+        let last = err.trim().lines().last().unwrap();
+        assert!(last.starts_with(needle), "{err}");
+    }
     let walk = ["course", "--robot", "nao", "--walk", "omni:nao", "--course"];
     let fast = write("fast.toml", "[[step]]\nvx = 9\nseconds = 2\n");
     fails(
