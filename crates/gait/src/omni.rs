@@ -487,14 +487,14 @@ impl OmniWalk {
     }
 
     /// How far scales `s` are from stepping in place (0) to a full command's (1): the stride's
-    /// share of the way to the straight walk's, |s_y|, or a learned walk's share, the largest.
+    /// share of the way to the straight walk's, |s_y| (never less than the sideways walk's
+    /// share), or the backward walk's share, the largest.
     pub fn moving_share(&self, s: [f64; 3]) -> f64 {
-        let (side, back) = self.shares(s);
+        let (_, back) = self.shares(s);
         self.settings
             .speed_share(s[0], s[2])
             .max(s[1].abs())
             .max(back)
-            .max(side)
     }
 
     /// [`Self::targets`] with the torso's heading `error` (rad, filtered; positive: turned
@@ -702,11 +702,11 @@ impl Player {
             .hold
             .get_or_insert_with(|| HeadingFilter::new(HeadingHold { gain: 0.0 }, period));
         filter.update(yaw, dt);
-        let error = filter.error();
-        self.error = if learned_hold { error } else { 0.0 };
+        // Only the learned walks that hold their heading steer against it.
+        self.error = filter.error();
         let most = HOLD_SHARE * set.range.turn;
         self.hold_turn = match set.heading_gain {
-            Some(gain) if set.range.turn > 0.0 => (-gain * error).clamp(-most, most),
+            Some(gain) if set.range.turn > 0.0 => (-gain * self.error).clamp(-most, most),
             _ => 0.0,
         };
     }
@@ -1089,10 +1089,10 @@ mod tests {
         }
         p.command(Command::STOP).unwrap();
         // It slows at the backward rate, 0.05 m/s² (not accel[0], 0.5 m/s²), a step at a time.
-        let (before, mut t) = (p.active().vx, k as f64 * 0.01);
+        let before = p.active().vx;
         while p.active().vx == before {
-            p.targets(t);
-            t += 0.01;
+            p.targets(k as f64 * 0.01);
+            k += 1;
         }
         let slowed = p.active().vx - before;
         assert!(

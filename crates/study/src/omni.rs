@@ -337,14 +337,34 @@ fn stride_zero(measure: &mut Measure, unit: OmniSettings, fwd: &Trial) -> Option
 /// the straight walk's stride: the stride for a forward command follows them (a walk that falls
 /// at one of them keeps the affine stride: `None`).
 fn forward_speeds(measure: &mut Measure, unit: OmniSettings) -> Option<[f64; 3]> {
+    quarter_speeds(measure, "stride", unit, 1.0)
+}
+
+/// The speeds along `sign`·vx (m/s) measured under `sign` × a quarter, half and three quarters
+/// of the full vx command as candidates of `term`; `None` when a trial of one of them fell
+/// (each is measured).
+fn quarter_speeds(
+    measure: &mut Measure,
+    term: &'static str,
+    set: OmniSettings,
+    sign: f64,
+) -> Option<[f64; 3]> {
     let partial: Vec<Trial> = [0.25, 0.5, 0.75]
         .into_iter()
-        .map(|u| measure("stride", u, unit, Command::from_array([u, 0.0, 0.0])))
+        .map(|u| measure(term, u, set, Command::from_array([sign * u, 0.0, 0.0])))
         .collect();
     partial
         .iter()
         .all(|t| t.falls == 0)
-        .then(|| [0, 1, 2].map(|k| partial[k].achieved[0]))
+        .then(|| [0, 1, 2].map(|k| sign * partial[k].achieved[0]))
+}
+
+/// `unit` with command component `axis` blended in at [`SIDEWAYS_ACCEL`], as a learned walk is
+/// measured.
+fn blended_in(unit: OmniSettings, axis: usize) -> OmniSettings {
+    let mut set = unit;
+    set.accel[axis] = SIDEWAYS_ACCEL;
+    set
 }
 
 /// Sidestepping: the largest hip roll whose trials all stay up stepping either way and move at
@@ -371,8 +391,7 @@ fn sidestep(measure: &mut Measure, unit: OmniSettings) -> Option<Trial> {
 fn sideways_walk(measure: &mut Measure, unit: OmniSettings, name: &str) -> Result<Trial> {
     // Blended in as the walk will be (a quarter of the range per second, [`Terms::settings`]):
     // the K1's, switched on at once, fell in 10 of 10 trials, blended in over 4 s in none.
-    let mut set = unit;
-    set.accel[1] = SIDEWAYS_ACCEL;
+    let set = blended_in(unit, 1);
     let left = measure("sideways", 1.0, set, Command::from_array([0.0, 1.0, 0.0]));
     let right = measure("sideways", 1.0, set, Command::from_array([0.0, -1.0, 0.0]));
     let (l, r) = (left.achieved[1], right.achieved[1]);
@@ -391,10 +410,10 @@ fn sideways_walk(measure: &mut Measure, unit: OmniSettings, name: &str) -> Resul
 }
 
 /// Walking backwards by a learned backward walk: the full backward command, blended in over four
-/// seconds (as a sideways walk; it is played blended in and out at [`BACKWARD_ACCEL`]), staying up and moving backwards at least MIN_BACKWARD; an error otherwise.
+/// seconds (as a sideways walk; it is played blended in and out at [`BACKWARD_ACCEL`]), staying
+/// up and moving backwards at least MIN_BACKWARD; an error otherwise.
 fn backward_walk(measure: &mut Measure, unit: OmniSettings, name: &str) -> Result<Trial> {
-    let mut set = unit;
-    set.accel[0] = SIDEWAYS_ACCEL;
+    let set = blended_in(unit, 0);
     let t = measure(
         "backward_walk",
         1.0,
@@ -415,22 +434,7 @@ fn backward_walk(measure: &mut Measure, unit: OmniSettings, name: &str) -> Resul
 /// The backward speeds (m/s, positive) a quarter, half and three quarters of a learned backward
 /// walk's share (blended in as [`backward_walk`] measures it); `None` when one of them falls.
 fn backward_speeds(measure: &mut Measure, unit: OmniSettings) -> Option<[f64; 3]> {
-    let mut set = unit;
-    set.accel[0] = SIDEWAYS_ACCEL;
-    let mut at = [0.0; 3];
-    for (k, u) in [0.25, 0.5, 0.75].into_iter().enumerate() {
-        let t = measure(
-            "backward_share",
-            u,
-            set,
-            Command::from_array([-u, 0.0, 0.0]),
-        );
-        if t.falls > 0 {
-            return None;
-        }
-        at[k] = -t.achieved[0];
-    }
-    Some(at)
+    quarter_speeds(measure, "backward_share", blended_in(unit, 0), -1.0)
 }
 
 /// Turning by hip yaw: at each stride of stepping while turning (`zero`, then the larger of
