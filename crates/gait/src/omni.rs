@@ -42,6 +42,9 @@
 //!   in 8 of 10 trials, blended in 6 of 10, before [`OmniWalk::lateral_limit`]). The two walks
 //!   may have different periods; they are played at the same phase, which advances at the
 //!   blended period ((1 − |s_y|)·T + |s_y|·T_side), so the blend is continuous in time and in c.
+//!   With `sideways_speeds` (the speeds measured at |s_y| = ¼, ½, ¾, the slower way of each)
+//!   |s_y| follows them instead of |vy|/lateral ([`OmniSettings::sideways_fraction`]): the T1's
+//!   sideways walk, half of it blended in, steps 0.04 m/s, not half of its 0.26 m/s.
 //! * **a learned backward walk** (`backward`, optional): a walk of its own that walks backwards
 //!   at the backward range (`tfswalk optimize --command -0.45,0,0`). A backward command then
 //!   blends the targets alike, (1 − u)·(the terms above stepping in place) + u·(the backward
@@ -185,6 +188,11 @@ pub struct OmniSettings {
     /// process, at 0.05 m/s² in none).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub backward_accel: Option<f64>,
+    /// Sideways speeds (m/s, positive; the slower way of each) measured at a quarter, half and
+    /// three quarters of a learned sideways walk's share; a sideways command's share
+    /// interpolates them (None: affine, |vy|/lateral).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sideways_speeds: Option<[f64; 3]>,
     /// Heading hold while the walk is not told to turn (rad/s of turning per rad of heading
     /// error, in [0, 20]; None: none): the heading the walk had when its turning command became
     /// 0 is held by turning against the error (low-pass filtered over a period), at most
@@ -250,6 +258,7 @@ impl OmniSettings {
         for (name, speeds) in [
             ("forward_speeds", self.forward_speeds),
             ("backward_speeds", self.backward_speeds),
+            ("sideways_speeds", self.sideways_speeds),
         ] {
             for (k, v) in speeds.iter().flatten().enumerate() {
                 if !(v.is_finite() && (-100.0..=100.0).contains(v)) {
@@ -368,6 +377,13 @@ impl OmniSettings {
     pub fn backward_fraction(&self, speed: f64) -> f64 {
         fraction(speed, self.range.backward, self.backward_speeds)
     }
+
+    /// The share of a learned sideways walk (0 stepping in place, 1 the whole walk) that steps
+    /// sideways at `speed` (m/s, 0 ≤ speed ≤ range.lateral, either way): as
+    /// [`Self::forward_fraction`] with `sideways_speeds`.
+    pub fn sideways_fraction(&self, speed: f64) -> f64 {
+        fraction(speed, self.range.lateral, self.sideways_speeds)
+    }
 }
 
 /// The fraction u (0..=1) that moves at `v` (0 ≤ v ≤ `full`) when u = 1 moves at `full` and u =
@@ -455,12 +471,16 @@ impl OmniWalk {
     /// The scales (stride s_x, sidestep s_y, turning s_w) of command `c`: the settings'
     /// ([`OmniSettings::scales`]), except that with a backward walk a backward command's s_x is
     /// minus that walk's share, −[`OmniSettings::backward_fraction`]`(|vx|)` (the straight
-    /// walk's terms then step in place).
+    /// walk's terms then step in place), and with a sideways walk s_y is its share,
+    /// ±[`OmniSettings::sideways_fraction`]`(|vy|)`.
     pub fn scales(&self, c: Command) -> [f64; 3] {
         let mut s = self.settings.scales(c);
         let set = &self.settings;
         if self.backward.is_some() && c.vx < 0.0 && set.range.backward > 0.0 {
             s[0] = -set.backward_fraction(-c.vx);
+        }
+        if self.sideways.is_some() && c.vy != 0.0 && set.range.lateral > 0.0 {
+            s[1] = set.sideways_fraction(c.vy.abs()).copysign(c.vy);
         }
         s
     }
@@ -644,6 +664,8 @@ pub struct Player {
     walk: OmniWalk,
     target: Command,
     active: Command,
+    /// The walk's scales of `active`.
+    scales: [f64; 3],
     amp: f64,
     step: i64,
     last_t: f64,
@@ -663,6 +685,7 @@ impl Player {
     /// A player standing in the walk's initial posture, commanded to stand.
     pub fn new(walk: OmniWalk) -> Player {
         Player {
+            scales: walk.scales(Command::STOP),
             walk,
             target: Command::STOP,
             active: Command::STOP,
@@ -743,7 +766,7 @@ impl Player {
         let dt = (t - self.last_t).max(0.0);
         self.last_t = t;
         let period = self.walk.gait.period();
-        let played = self.walk.period(self.walk.scales(self.active));
+        let played = self.walk.period(self.scales);
         if played != period {
             self.offset += dt * (period / played - 1.0);
         }
@@ -752,13 +775,13 @@ impl Player {
         let step = (clock / half).floor() as i64;
         while self.step < step {
             self.step += 1;
-            self.advance(self.walk.period(self.walk.scales(self.active)) / 2.0);
+            self.advance(self.walk.period(self.scales) / 2.0);
         }
         // Lower the amplitudes for the zero command, raise them for any other. While the stride
         // slows from walking (or the sidestep from stepping sideways) they stay at least at its
         // share of the way from stepping in place to the straight walk's (or to the sideways
         // range), so a walk stops from speed by slowing down, not by lowering its legs at speed.
-        let mut s = self.walk.scales(self.active);
+        let mut s = self.scales;
         if self.hold_turn != 0.0 {
             s[2] = (s[2] + self.hold_turn / self.walk.settings.range.turn).clamp(-1.0, 1.0);
         }
@@ -799,6 +822,7 @@ impl Player {
         out[1] = out[1].clamp(-side, side);
         out[2] = out[2].clamp(-turn, turn);
         self.active = Command::from_array(out);
+        self.scales = self.walk.scales(self.active);
     }
 }
 
@@ -828,6 +852,7 @@ mod tests {
                 yaw_roll: [[0.5, -0.1], [0.4, -0.2]],
                 accel: [0.5, 0.5, 2.0],
                 backward_speeds: None,
+                sideways_speeds: None,
                 backward_accel: None,
                 heading_gain: None,
             },
@@ -1027,6 +1052,34 @@ mod tests {
     }
 
     /// `walk()` with a backward walk of its own: another period, a lean and a backward swing.
+    #[test]
+    fn a_sideways_walks_share_follows_its_measured_speeds() {
+        let mut w = with_sideways();
+        let c = |vy: f64| Command {
+            vx: 0.0,
+            vy,
+            wz: 0.0,
+        };
+        let full = w.settings.range.lateral;
+        // Affine without measured speeds.
+        assert!((w.scales(c(0.5 * full))[1] - 0.5).abs() < 1e-12);
+        // A walk that steps 0.01, 0.03 and 0.06 m/s at a quarter, half and three quarters of
+        // its 0.1 m/s: half the range (0.05) is two thirds of the way from ½ to ¾, either way.
+        w.settings.sideways_speeds = Some([0.01, 0.03, 0.06]);
+        for sign in [1.0, -1.0] {
+            let s = w.scales(c(sign * 0.05))[1];
+            assert!((s - sign * (0.5 + 0.25 * 2.0 / 3.0)).abs() < 1e-9, "{s}");
+            assert_eq!(w.scales(c(sign * full))[1], sign);
+            assert_eq!(w.scales(c(sign * 0.01))[1], sign * 0.25);
+        }
+        assert_eq!(w.scales(c(0.0))[1], 0.0);
+        assert_continuous(&w);
+        // Without a sideways walk the measured speeds are not used.
+        let mut plain = walk();
+        plain.settings.sideways_speeds = Some([0.01, 0.03, 0.06]);
+        assert_eq!(plain.scales(c(0.05)), walk().scales(c(0.05)));
+    }
+
     fn with_backward() -> OmniWalk {
         let mut w = walk();
         let mut back = w.gait;

@@ -306,6 +306,7 @@ pub(crate) mod tests {
             yaw_roll: [[0.0; 2]; 2],
             accel: [0.5, 0.5, 2.0],
             backward_speeds: None,
+            sideways_speeds: None,
             backward_accel: None,
             heading_gain: None,
         }

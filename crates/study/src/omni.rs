@@ -43,6 +43,14 @@ pub struct LearnConfig {
     /// with and written into the omni walk ([`OmniSettings::heading_gain`]).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub heading_gain: Option<f64>,
+    /// A learned sideways walk's acceleration limit (`--sideways-accel`), a share of its range
+    /// per second (None: [`SIDEWAYS_ACCEL`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sideways_accel: Option<f64>,
+    /// A learned backward walk's acceleration limit (`--backward-accel`), a share of its range
+    /// per second (None: [`BACKWARD_ACCEL`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub backward_accel: Option<f64>,
     /// Trials per candidate.
     pub trials: usize,
     /// Seconds each candidate's command is held.
@@ -55,6 +63,37 @@ pub struct LearnConfig {
     pub protocol: ProtocolSpec,
 }
 
+impl LearnConfig {
+    /// Checks the flags' ranges before anything is measured or written; the message names the
+    /// flag, its value and the range.
+    pub fn check(&self) -> Result<()> {
+        crate::limits::trials("--trials", self.trials)?;
+        crate::limits::seconds("--seconds", self.seconds, false)?;
+        if let Some(k) = self.heading_gain
+            && !(k.is_finite() && (0.0..=20.0).contains(&k))
+        {
+            bail!("--heading-gain: {k}: must be a number in [0, 20] (rad/s per rad)");
+        }
+        for (name, share, walk) in [
+            ("sideways", self.sideways_accel, &self.sideways),
+            ("backward", self.backward_accel, &self.backward),
+        ] {
+            let Some(a) = share else { continue };
+            if !(a.is_finite() && a > 0.0 && a <= MAX_ACCEL_SHARE) {
+                bail!(
+                    "--{name}-accel = {a}: must be a share of the range per second in (0, {MAX_ACCEL_SHARE}]"
+                );
+            }
+            if walk.is_none() {
+                bail!(
+                    "--{name}-accel sets a learned {name} walk's acceleration: it needs --{name} WALK"
+                );
+            }
+        }
+        Ok(())
+    }
+}
+
 impl Default for LearnConfig {
     fn default() -> Self {
         LearnConfig {
@@ -63,6 +102,8 @@ impl Default for LearnConfig {
             sideways: None,
             backward: None,
             heading_gain: None,
+            sideways_accel: None,
+            backward_accel: None,
             trials: 5,
             seconds: 8.0,
             seed: 1,
@@ -76,7 +117,8 @@ impl Default for LearnConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Trial {
     /// The term ("forward", "stepping", "stride", "backward", "backward_walk",
-    /// "backward_share", "sideways", "lateral", "turn_yaw", "turn", "turn_fast").
+    /// "backward_share", "sideways", "sideways_share", "lateral", "turn_yaw", "turn",
+    /// "turn_fast").
     pub term: &'static str,
     /// The candidate scale.
     pub value: f64,
@@ -216,12 +258,16 @@ const TURN: [f64; 6] = [1.0, 0.75, 0.5, 0.25, 0.15, 0.1];
 const TURN_YAW: [f64; 8] = [0.3, 0.25, 0.2, 0.175, 0.15, 0.125, 0.1, 0.05];
 /// Strides of stepping in place while turning by hip yaw, besides the walk's own (those above it).
 const TURN_STRIDE_ZERO: [f64; 2] = [0.25, 0.5];
-/// A learned sideways walk's acceleration limit, as a share of its range per second; a learned
-/// backward walk is measured blended in at it.
-const SIDEWAYS_ACCEL: f64 = 0.25;
-/// A learned backward walk's acceleration limit, as a share of its range per second (the T1's
-/// stopping from its range in 1.6 s fell in 6 of 10 trials, in 7.6 s in none).
-const BACKWARD_ACCEL: f64 = 0.125;
+/// A learned sideways walk's acceleration limit by default, as a share of its range per second;
+/// learned walks are measured blended in at it.
+pub const SIDEWAYS_ACCEL: f64 = 0.25;
+/// A learned backward walk's acceleration limit by default, as a share of its range per second
+/// (the T1's first backward walk stopping from its range in 1.6 s fell in 6 of 10 trials, in
+/// 7.6 s in none).
+pub const BACKWARD_ACCEL: f64 = 0.125;
+/// The largest acceleration limit `--sideways-accel` and `--backward-accel` take (shares of the
+/// range per second).
+pub const MAX_ACCEL_SHARE: f64 = 10.0;
 /// The least backward speed (m/s) a learned backward walk must reach to count.
 const MIN_BACKWARD: f64 = 0.02;
 /// The least sideways speed (m/s) a sidestep must reach each way to count.
@@ -299,6 +345,7 @@ fn unit_settings(yaw_roll: [[f64; 2]; 2]) -> OmniSettings {
         yaw_roll,
         accel: [100.0, 100.0, 100.0],
         backward_speeds: None,
+        sideways_speeds: None,
         backward_accel: None,
         heading_gain: None,
     }
@@ -337,26 +384,31 @@ fn stride_zero(measure: &mut Measure, unit: OmniSettings, fwd: &Trial) -> Option
 /// the straight walk's stride: the stride for a forward command follows them (a walk that falls
 /// at one of them keeps the affine stride: `None`).
 fn forward_speeds(measure: &mut Measure, unit: OmniSettings) -> Option<[f64; 3]> {
-    quarter_speeds(measure, "stride", unit, 1.0)
+    quarter_speeds(measure, "stride", unit, 0, 1.0)
 }
 
-/// The speeds along `sign`·vx (m/s) measured under `sign` × a quarter, half and three quarters
-/// of the full vx command as candidates of `term`; `None` when a trial of one of them fell
-/// (each is measured).
+/// The speeds along `sign` × command component `axis` (m/s) measured under `sign` × a quarter,
+/// half and three quarters of the full command along it as candidates of `term`; `None` when a
+/// trial of one of them fell (each is measured).
 fn quarter_speeds(
     measure: &mut Measure,
     term: &'static str,
     set: OmniSettings,
+    axis: usize,
     sign: f64,
 ) -> Option<[f64; 3]> {
     let partial: Vec<Trial> = [0.25, 0.5, 0.75]
         .into_iter()
-        .map(|u| measure(term, u, set, Command::from_array([sign * u, 0.0, 0.0])))
+        .map(|u| {
+            let mut c = [0.0; 3];
+            c[axis] = sign * u;
+            measure(term, u, set, Command::from_array(c))
+        })
         .collect();
     partial
         .iter()
         .all(|t| t.falls == 0)
-        .then(|| [0, 1, 2].map(|k| sign * partial[k].achieved[0]))
+        .then(|| [0, 1, 2].map(|k| sign * partial[k].achieved[axis]))
 }
 
 /// `unit` with command component `axis` blended in at [`SIDEWAYS_ACCEL`], as a learned walk is
@@ -434,7 +486,18 @@ fn backward_walk(measure: &mut Measure, unit: OmniSettings, name: &str) -> Resul
 /// The backward speeds (m/s, positive) a quarter, half and three quarters of a learned backward
 /// walk's share (blended in as [`backward_walk`] measures it); `None` when one of them falls.
 fn backward_speeds(measure: &mut Measure, unit: OmniSettings) -> Option<[f64; 3]> {
-    quarter_speeds(measure, "backward_share", blended_in(unit, 0), -1.0)
+    quarter_speeds(measure, "backward_share", blended_in(unit, 0), 0, -1.0)
+}
+
+/// The sideways speeds (m/s, positive) a quarter, half and three quarters of a learned sideways
+/// walk's share, each the slower of left and right (blended in as [`sideways_walk`] measures
+/// it); `None` when one of them falls.
+fn sideways_speeds(measure: &mut Measure, unit: OmniSettings) -> Option<[f64; 3]> {
+    let set = blended_in(unit, 1);
+    let left = quarter_speeds(measure, "sideways_share", set, 1, 1.0);
+    let right = quarter_speeds(measure, "sideways_share", set, 1, -1.0);
+    let (left, right) = (left?, right?);
+    Some([0, 1, 2].map(|k| left[k].min(right[k])))
 }
 
 /// Turning by hip yaw: at each stride of stepping while turning (`zero`, then the larger of
@@ -534,10 +597,13 @@ struct Terms {
     back: Option<Trial>,
     backward_speeds: Option<[f64; 3]>,
     side: Option<Trial>,
+    sideways_speeds: Option<[f64; 3]>,
     /// Turning in place: by hip yaw (term "turn_yaw") or by the differential stride ("turn").
     turn: Option<Trial>,
     turn_stride_fast: Option<f64>,
     heading_gain: Option<f64>,
+    /// The learned walks' accelerations (shares of their ranges per second): sideways, backward.
+    accel: [f64; 2],
 }
 
 impl Terms {
@@ -557,6 +623,7 @@ impl Terms {
             stride_zero: self.zero,
             forward_speeds: self.forward_speeds,
             backward_speeds: self.backward_speeds,
+            sideways_speeds: self.sideways_speeds,
             // Without a backward command (or with a backward walk, which steps in place
             // beneath it) the stride never goes below stepping in place.
             backward_stride: self
@@ -588,7 +655,7 @@ impl Terms {
             accel: [
                 range.forward / 4.0,
                 if self.side.is_some_and(|t| t.term == "sideways") {
-                    range.lateral * SIDEWAYS_ACCEL
+                    range.lateral * self.accel[0]
                 } else {
                     or_one(range.lateral)
                 },
@@ -597,7 +664,7 @@ impl Terms {
             backward_accel: self
                 .back
                 .filter(|t| t.term == "backward_walk")
-                .map(|_| range.backward * BACKWARD_ACCEL),
+                .map(|_| range.backward * self.accel[1]),
             heading_gain: self.heading_gain,
         }
     }
@@ -611,8 +678,7 @@ pub fn learn(
     earlier: &[Measured],
     mut progress: impl FnMut(&Trial, bool),
 ) -> Result<(OmniFile, Vec<Trial>)> {
-    crate::limits::trials("--trials", config.trials)?;
-    crate::limits::seconds("--seconds", config.seconds, false)?;
+    config.check()?;
     let robot = Arc::new(load_robot(&config.robot)?);
     let walk_name = config
         .walk
@@ -641,8 +707,6 @@ pub fn learn(
         heading_gain: config.heading_gain,
         ..unit_settings(yaw_roll.unwrap_or_default())
     };
-    unit.check()
-        .map_err(|e| anyhow::anyhow!("--heading-gain: {}", e.replace("heading_gain = ", "")))?;
     let mut trials = Vec::new();
     let mut replaying = true;
     let mut measure = |term: &'static str, value: f64, settings: OmniSettings, c: Command| {
@@ -741,6 +805,10 @@ pub fn learn(
         Some(name) => Some(sideways_walk(&mut measure, unit, name)?),
         None => sidestep(&mut measure, unit),
     };
+    let sideways_speeds = config
+        .sideways
+        .as_ref()
+        .and_then(|_| sideways_speeds(&mut measure, unit));
     // Turning: by hip yaw where the robot has hip yaw joints, else (or when every amplitude
     // falls) by the differential stride.
     let yaw = yaw_roll.and_then(|_| turn_by_yaw(&mut measure, unit, zero));
@@ -766,9 +834,14 @@ pub fn learn(
         back,
         backward_speeds,
         side,
+        sideways_speeds,
         turn,
         turn_stride_fast,
         heading_gain: config.heading_gain,
+        accel: [
+            config.sideways_accel.unwrap_or(SIDEWAYS_ACCEL),
+            config.backward_accel.unwrap_or(BACKWARD_ACCEL),
+        ],
     };
     let settings = terms.settings(unit.yaw_roll);
     settings.check().map_err(anyhow::Error::msg)?;
@@ -796,7 +869,13 @@ pub fn learn(
                         .map_or(String::new(), |w| format!(" --backward {w}"))
                     + &config
                         .heading_gain
-                        .map_or(String::new(), |k| format!(" --heading-gain {k}")),
+                        .map_or(String::new(), |k| format!(" --heading-gain {k}"))
+                    + &config
+                        .sideways_accel
+                        .map_or(String::new(), |a| format!(" --sideways-accel {a}"))
+                    + &config
+                        .backward_accel
+                        .map_or(String::new(), |a| format!(" --backward-accel {a}")),
                 config.trials,
                 config.seconds,
                 config.seed,

@@ -184,6 +184,30 @@ fn bad_courses_and_walks_fail_with_one_clear_line() {
         &[&learn[..], &["--heading-gain", "50", "--out", out]].concat(),
         "--heading-gain: 50: must be a number in [0, 20] (rad/s per rad)",
     );
+    // The learned walks' accelerations: a share in range, and only with the walk it sets.
+    fails(
+        &[
+            &learn[..],
+            &[
+                "--sideways",
+                "learned:nao",
+                "--sideways-accel",
+                "0",
+                "--out",
+                out,
+            ],
+        ]
+        .concat(),
+        "--sideways-accel = 0: must be a share of the range per second in (0, 10]",
+    );
+    fails(
+        &[&learn[..], &["--backward-accel", "0.5", "--out", out]].concat(),
+        "--backward-accel sets a learned backward walk's acceleration: it needs --backward WALK",
+    );
+    assert!(
+        !dir.join("never.progress.jsonl").exists(),
+        "nothing written on bad flags"
+    );
     // A learned walk's error comes last, after the progress lines of the stages before it: the
     // sideways walk must step left, the backward walk walk backwards (learned:nao does neither).
     for (flag, needle) in [

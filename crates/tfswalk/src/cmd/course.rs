@@ -169,6 +169,14 @@ pub struct LearnArgs {
     /// Measured with and written into the omni walk ("heading_gain"; docs/omni.md)
     #[arg(long, value_name = "K")]
     pub heading_gain: Option<f64>,
+    /// The learned sideways walk's acceleration limit, a share of its range per second (0 to
+    /// 10; default 0.25: the full sideways command in four seconds)
+    #[arg(long, value_name = "SHARE")]
+    pub sideways_accel: Option<f64>,
+    /// The learned backward walk's acceleration limit, a share of its range per second (0 to
+    /// 10; default 0.125: the full backward command in eight seconds)
+    #[arg(long, value_name = "SHARE")]
+    pub backward_accel: Option<f64>,
     /// Trials per candidate.
     #[arg(long, default_value_t = 5)]
     pub trials: usize,
@@ -203,12 +211,15 @@ pub fn run_omni(c: OmniCmd) -> Result<()> {
         sideways: a.sideways.clone(),
         backward: a.backward.clone(),
         heading_gain: a.heading_gain,
+        sideways_accel: a.sideways_accel,
+        backward_accel: a.backward_accel,
         trials: a.trials,
         seconds: a.seconds,
         seed: a.seed,
         threads: a.threads,
         protocol: a.protocol.spec(),
     };
+    config.check()?;
     let journal_path = study::omni::Journal::path_for(&a.out);
     let (mut journal, earlier) = if a.resume {
         let (journal, earlier) = study::omni::Journal::resume(&journal_path, &config)?;
