@@ -1051,7 +1051,6 @@ mod tests {
         assert_eq!(p.hold_turn, 0.0);
     }
 
-    /// `walk()` with a backward walk of its own: another period, a lean and a backward swing.
     #[test]
     fn a_sideways_walks_share_follows_its_measured_speeds() {
         let mut w = with_sideways();
@@ -1080,6 +1079,7 @@ mod tests {
         assert_eq!(plain.scales(c(0.05)), walk().scales(c(0.05)));
     }
 
+    /// `walk()` with a backward walk of its own: another period, a lean and a backward swing.
     fn with_backward() -> OmniWalk {
         let mut w = walk();
         let mut back = w.gait;

@@ -69,11 +69,13 @@ impl LearnConfig {
     pub fn check(&self) -> Result<()> {
         crate::limits::trials("--trials", self.trials)?;
         crate::limits::seconds("--seconds", self.seconds, false)?;
-        if let Some(k) = self.heading_gain
-            && !(k.is_finite() && (0.0..=20.0).contains(&k))
-        {
-            bail!("--heading-gain: {k}: must be a number in [0, 20] (rad/s per rad)");
+        // The omni file's own check of heading_gain, named by its flag.
+        OmniSettings {
+            heading_gain: self.heading_gain,
+            ..unit_settings([[0.0; 2]; 2])
         }
+        .check()
+        .map_err(|e| anyhow::anyhow!("--heading-gain: {}", e.replace("heading_gain = ", "")))?;
         for (name, share, walk) in [
             ("sideways", self.sideways_accel, &self.sideways),
             ("backward", self.backward_accel, &self.backward),
@@ -670,6 +672,21 @@ impl Terms {
     }
 }
 
+/// The optional flags of `config` as `omni learn` takes them (" --name value" each set).
+fn optional_flags(config: &LearnConfig) -> String {
+    let num = |v: Option<f64>| v.map(|v| v.to_string());
+    [
+        ("sideways", config.sideways.clone()),
+        ("backward", config.backward.clone()),
+        ("heading-gain", num(config.heading_gain)),
+        ("sideways-accel", num(config.sideways_accel)),
+        ("backward-accel", num(config.backward_accel)),
+    ]
+    .into_iter()
+    .filter_map(|(name, v)| v.map(|v| format!(" --{name} {v}")))
+    .collect()
+}
+
 /// Learns an omni walk; `progress` hears of each candidate measured, and whether it was read
 /// back from `earlier` (the candidates of an interrupted run, in order: each is used while it is
 /// the candidate asked for next) rather than measured.
@@ -859,23 +876,7 @@ pub fn learn(
             "command": format!(
                 "tfswalk omni learn --robot {} --walk {walk_name}{} --trials {} --seconds {} --seed {}{}",
                 config.robot,
-                config
-                    .sideways
-                    .as_ref()
-                    .map_or(String::new(), |w| format!(" --sideways {w}"))
-                    + &config
-                        .backward
-                        .as_ref()
-                        .map_or(String::new(), |w| format!(" --backward {w}"))
-                    + &config
-                        .heading_gain
-                        .map_or(String::new(), |k| format!(" --heading-gain {k}"))
-                    + &config
-                        .sideways_accel
-                        .map_or(String::new(), |a| format!(" --sideways-accel {a}"))
-                    + &config
-                        .backward_accel
-                        .map_or(String::new(), |a| format!(" --backward-accel {a}")),
+                optional_flags(config),
                 config.trials,
                 config.seconds,
                 config.seed,
