@@ -59,11 +59,13 @@
 //! Every term is affine in c (vx piecewise, at 0), so the targets are continuous in c; at c = (forward, 0, 0)
 //! the walk is the straight walk, bit for bit. A [`Player`] plays a walk under changing commands:
 //! a new command is approached at step boundaries (every T/2), each component by at most its
-//! acceleration limit × T/2 per step; the zero command lowers every amplitude to the initial
+//! acceleration limit × T/2 per step (a walk with `combined` approaches the command scaled down so
+//! that its shares of the ranges sum to at most that, [`OmniSettings::combined_limit`]); the zero command lowers every amplitude to the initial
 //! posture (standing) at the walk's start-up ramp rate, but not below the stride's share of the
 //! way from stepping in place to the straight walk's (or |s_y|, the sidestep's share of its
-//! range, if larger) over [`SLOWING_SHARE`] (capped at 1): a walk at speed first slows its stride
-//! (or its sidestep) with its legs swinging whole, then lowers them as it comes to stepping in
+//! range, or |s_w| turning by hip yaw, if larger; [`OmniWalk::moving_share`]) over
+//! [`SLOWING_SHARE`] (capped at 1): a walk at speed first slows its stride
+//! (or its sidestep, or its turn) with its legs swinging whole, then lowers them as it comes to stepping in
 //! place (lowering them at speed threw the T1 forward in 5 of 5 trials stopping from full speed;
 //! an early learned sideways walk of the T1 stopping from 0.3 m/s at 0.3 m/s² fell in 5 of 5
 //! without the sidestep's share, 4 of 5 with it, and in none at a quarter of that acceleration,
@@ -199,6 +201,14 @@ pub struct OmniSettings {
     /// [`HOLD_SHARE`] of the turning range. A walk whose sidestep turns it holds its heading so.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub heading_gain: Option<f64>,
+    /// The largest sum of a played command's shares of its ranges, |vx|/(forward or backward) +
+    /// |vy|/lateral + |ωz|/turn (None: no limit, each component within its own range): a
+    /// command beyond it is played scaled down to it, every component alike (walk engines
+    /// bound their commands so; the Nao sidestepping by 0.32 rad of hip roll fell in 15 of 20
+    /// trials of `courses/random.toml` in process, all as it stepped backwards, sideways and
+    /// turned at once).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub combined: Option<f64>,
 }
 
 impl OmniSettings {
@@ -222,6 +232,7 @@ impl OmniSettings {
             ("accel[1]", self.accel[1]),
             ("accel[2]", self.accel[2]),
             ("backward_accel", self.backward_accel.unwrap_or(1.0)),
+            ("combined", self.combined.unwrap_or(1.0)),
         ] {
             if !(v.is_finite() && v > 0.0 && v <= 100.0) {
                 return Err(format!("{name} = {v}: must be a number in (0, 100]"));
@@ -278,6 +289,22 @@ impl OmniSettings {
             }
         }
         Ok(())
+    }
+
+    /// `c` scaled down, every component alike, so that the sum of its shares of the ranges is at
+    /// most [`Self::combined`] (`c` itself without that limit or within it).
+    pub fn combined_limit(&self, c: Command) -> Command {
+        let Some(most) = self.combined else {
+            return c;
+        };
+        let r = &self.range;
+        let per = |v: f64, range: f64| if range > 0.0 { v.abs() / range } else { 0.0 };
+        let vx_range = if c.vx < 0.0 { r.backward } else { r.forward };
+        let sum = per(c.vx, vx_range) + per(c.vy, r.lateral) + per(c.wz, r.turn);
+        if sum <= most {
+            return c;
+        }
+        Command::from_array(c.to_array().map(|v| v * most / sum))
     }
 
     /// Checks that `c` is within the range; the message names the component and its range.
@@ -406,6 +433,10 @@ fn fraction(v: f64, full: f64, speeds: Option<[f64; 3]>) -> f64 {
 /// stepping in place to the straight walk's falls below this, then lower with it.
 pub const SLOWING_SHARE: f64 = 0.1;
 
+/// An omni walk's scales of a command ([`OmniWalk::scales`]): stride s_x, sidestep s_y,
+/// turning s_w and the learned backward walk's share s_b.
+pub type Scales = [f64; 4];
+
 /// A walk that turns at speed by its own differential stride turns and sidesteps at its full
 /// forward command at most this share of its turning and sidestep ranges (see
 /// [`OmniSettings::turn_limit`]).
@@ -463,38 +494,44 @@ impl Gait {
 
 impl OmniWalk {
     /// The joint targets at time `t` (s since walking started) under scales `s` = (s_x, s_y,
-    /// s_w) with every amplitude × `amp` (the stand/start ramp, 0..=1).
-    pub fn targets(&self, t: f64, s: [f64; 3], amp: f64) -> JointTargets {
+    /// s_w, s_b) with every amplitude × `amp` (the stand/start ramp, 0..=1).
+    pub fn targets(&self, t: f64, s: Scales, amp: f64) -> JointTargets {
         self.targets_held(t, s, amp, 0.0)
     }
 
-    /// The scales (stride s_x, sidestep s_y, turning s_w) of command `c`: the settings'
-    /// ([`OmniSettings::scales`]), except that with a backward walk a backward command's s_x is
-    /// minus that walk's share, −[`OmniSettings::backward_fraction`]`(|vx|)` (the straight
-    /// walk's terms then step in place), and with a sideways walk s_y is its share,
-    /// ±[`OmniSettings::sideways_fraction`]`(|vy|)`.
-    pub fn scales(&self, c: Command) -> [f64; 3] {
-        let mut s = self.settings.scales(c);
+    /// The scales of command `c`: the settings' (stride s_x, sidestep s_y, turning s_w;
+    /// [`OmniSettings::scales`]) and the backward walk's share s_b, 0 but for a backward
+    /// command with a backward walk, whose share is [`OmniSettings::backward_fraction`]`(|vx|)`
+    /// and whose s_x the stride that steps in place (the straight walk's terms then step in
+    /// place beneath it); with a sideways walk s_y is its share,
+    /// ±[`OmniSettings::sideways_fraction`]`(|vy|)`. (Until 2026-12-18 s_x carried the
+    /// backward share as −s_b, which read the strides of a walk that steps in place with a
+    /// negative stride, the Nao's, as backward shares: its backward walk was blended in at
+    /// every forward command below the stride 0, a tenth of it standing still.)
+    pub fn scales(&self, c: Command) -> Scales {
+        let [mut sx, mut sy, sw] = self.settings.scales(c);
+        let mut sb = 0.0;
         let set = &self.settings;
         if self.backward.is_some() && c.vx < 0.0 && set.range.backward > 0.0 {
-            s[0] = -set.backward_fraction(-c.vx);
+            sb = set.backward_fraction(-c.vx);
+            sx = set.stepping_stride(sw);
         }
         if self.sideways.is_some() && c.vy != 0.0 && set.range.lateral > 0.0 {
-            s[1] = set.sideways_fraction(c.vy.abs()).copysign(c.vy);
+            sy = set.sideways_fraction(c.vy.abs()).copysign(c.vy);
         }
-        s
+        [sx, sy, sw, sb]
     }
 
     /// The shares of the learned walks (sideways, backward) blended in under scales `s`, their
     /// sum at most 1.
-    fn shares(&self, s: [f64; 3]) -> (f64, f64) {
+    fn shares(&self, s: Scales) -> (f64, f64) {
         let side = if self.sideways.is_some() {
             s[1].abs().min(1.0)
         } else {
             0.0
         };
         let back = if self.backward.is_some() {
-            (-s[0]).clamp(0.0, 1.0)
+            s[3].clamp(0.0, 1.0)
         } else {
             0.0
         };
@@ -508,23 +545,32 @@ impl OmniWalk {
 
     /// How far scales `s` are from stepping in place (0) to a full command's (1): the stride's
     /// share of the way to the straight walk's, |s_y| (never less than the sideways walk's
-    /// share), or the backward walk's share, the largest.
-    pub fn moving_share(&self, s: [f64; 3]) -> f64 {
+    /// share), the backward walk's share, or, turning by hip yaw, |s_w|, the largest. (The Nao
+    /// stopping from a turn in place by its hip yaw-pitch joints fell in 8 of 20 trials of
+    /// `courses/mixed.toml` in process lowering its legs while it still turned, in 1 of 20
+    /// slowing the turn first.)
+    pub fn moving_share(&self, s: Scales) -> f64 {
         let (_, back) = self.shares(s);
+        let turning = if self.settings.turn_yaw != 0.0 {
+            s[2].abs()
+        } else {
+            0.0
+        };
         self.settings
             .speed_share(s[0], s[2])
             .max(s[1].abs())
             .max(back)
+            .max(turning)
     }
 
     /// [`Self::targets`] with the torso's heading `error` (rad, filtered; positive: turned
     /// left) heard by the learned walks that hold their heading: each steers its stride by
     /// clamp(−gain·error, ±[`crate::steer::MAX_STEER`]), as it was learned with
     /// ([`Gait::steer`]).
-    pub fn targets_held(&self, t: f64, s: [f64; 3], amp: f64, error: f64) -> JointTargets {
+    pub fn targets_held(&self, t: f64, s: Scales, amp: f64, error: f64) -> JointTargets {
         let (us, ub) = self.shares(s);
         if us == 0.0 && ub == 0.0 {
-            let (mut cmd, yaw) = self.terms(t, s, amp);
+            let (mut cmd, yaw) = self.terms(t, [s[0], s[1], s[2]], amp);
             self.turn(t, yaw, &mut cmd);
             return cmd;
         }
@@ -590,7 +636,7 @@ impl OmniWalk {
 
     /// The period (s) the pattern plays at under scales `s`: the straight walk's, blended
     /// towards each learned walk's by its share.
-    pub fn period(&self, s: [f64; 3]) -> f64 {
+    pub fn period(&self, s: Scales) -> f64 {
         let t = self.gait.period();
         let (us, ub) = self.shares(s);
         let mut p = t;
@@ -665,7 +711,7 @@ pub struct Player {
     target: Command,
     active: Command,
     /// The walk's scales of `active`.
-    scales: [f64; 3],
+    scales: Scales,
     amp: f64,
     step: i64,
     last_t: f64,
@@ -805,7 +851,7 @@ impl Player {
     /// command walks backwards).
     fn advance(&mut self, half: f64) {
         let a = self.active.to_array();
-        let g = self.target.to_array();
+        let g = self.walk.settings.combined_limit(self.target).to_array();
         let mut out = [0.0; 3];
         let set = &self.walk.settings;
         for i in 0..3 {
@@ -855,6 +901,7 @@ mod tests {
                 sideways_speeds: None,
                 backward_accel: None,
                 heading_gain: None,
+                combined: None,
             },
             sideways: None,
             backward: None,
@@ -872,7 +919,10 @@ mod tests {
         assert_eq!(s, [1.0, 0.0, 0.0]);
         for k in 0..200 {
             let t = k as f64 * 0.037;
-            assert_eq!(w.targets(t, s, 1.0), w.gait.targets_scaled(t, 1.0));
+            assert_eq!(
+                w.targets(t, [s[0], s[1], s[2], 0.0], 1.0),
+                w.gait.targets_scaled(t, 1.0)
+            );
         }
     }
 
@@ -940,25 +990,25 @@ mod tests {
         let t = 2.0 + 0.3 * w.gait.period();
         let ts = t / w.gait.period() * side.period();
         assert_eq!(
-            w.targets(t, [0.0, 1.0, 0.0], 1.0),
+            w.targets(t, [0.0, 1.0, 0.0, 0.0], 1.0),
             side.targets_scaled(ts, 1.0)
         );
         let mut right = side;
         right.sidestep = side.sidestep.map(|s| s.mirrored());
         assert_eq!(
-            w.targets(t, [0.0, -1.0, 0.0], 1.0),
+            w.targets(t, [0.0, -1.0, 0.0, 0.0], 1.0),
             right.targets_scaled(ts, 1.0)
         );
         // Halfway, halfway between; the period blends alike.
         let (a, b) = (
-            w.targets(t, [0.0, 0.0, 0.0], 1.0),
-            w.targets(t, [0.0, 0.5, 0.0], 1.0),
+            w.targets(t, [0.0, 0.0, 0.0, 0.0], 1.0),
+            w.targets(t, [0.0, 0.5, 0.0, 0.0], 1.0),
         );
         let full = side.targets_scaled(ts, 1.0);
         for j in 0..a.len() {
             assert!((b[j] - 0.5 * (a[j] + full[j])).abs() < 1e-12, "joint {j}");
         }
-        assert!((w.period([0.0, 0.5, 0.0]) - 0.9 * w.gait.period()).abs() < 1e-12);
+        assert!((w.period([0.0, 0.5, 0.0, 0.0]) - 0.9 * w.gait.period()).abs() < 1e-12);
         // It sidesteps only below half of the way to the forward range.
         let set = w.settings;
         assert_eq!(w.lateral_limit(0.0), set.range.lateral);
@@ -968,8 +1018,8 @@ mod tests {
         assert_eq!(walk().lateral_limit(0.2), set.lateral_limit(0.2));
         // Without a sideways command the walk is as without a sideways walk.
         assert_eq!(
-            w.targets(t, [0.4, 0.0, 0.2], 1.0),
-            walk().targets(t, [0.4, 0.0, 0.2], 1.0)
+            w.targets(t, [0.4, 0.0, 0.2, 0.0], 1.0),
+            walk().targets(t, [0.4, 0.0, 0.2, 0.0], 1.0)
         );
     }
 
@@ -1042,7 +1092,7 @@ mod tests {
         let c = p.targets(7.0);
         let full = p
             .walk()
-            .targets(7.0, [s.scales(forward)[0], 0.0, -HOLD_SHARE], 1.0);
+            .targets(7.0, [s.scales(forward)[0], 0.0, -HOLD_SHARE, 0.0], 1.0);
         assert!((c[ly] - full[ly]).abs() < 1e-9, "{} vs {}", c[ly], full[ly]);
         // Told to turn, it lets go (the turn is the command's alone), and holds anew after.
         p.command(Command { wz: 0.2, ..forward }).unwrap();
@@ -1099,21 +1149,33 @@ mod tests {
         let set = w.settings;
         assert_continuous(&w);
         let c = |vx: f64, vy: f64| Command { vx, vy, wz: 0.0 };
-        // A backward command's stride scale is minus the backward walk's share; forward ones
-        // are as without it.
-        assert_eq!(w.scales(c(-set.range.backward, 0.0))[0], -1.0);
-        assert_eq!(w.scales(c(-0.5 * set.range.backward, 0.0))[0], -0.5);
+        // A backward command's s_b is the backward walk's share, its stride the one that steps
+        // in place; forward ones are as without it (s_b 0).
+        assert_eq!(w.scales(c(-set.range.backward, 0.0)), [0.0, 0.0, 0.0, 1.0]);
+        assert_eq!(w.scales(c(-0.5 * set.range.backward, 0.0))[3], 0.5);
         assert_eq!(w.scales(c(0.2, 0.0)), walk().scales(c(0.2, 0.0)));
+        assert_eq!(w.scales(c(0.2, 0.0))[3], 0.0);
+        // A walk that steps in place with a negative stride (the Nao's, which drifts forwards
+        // with no swing) stands and walks slowly forwards without its backward walk.
+        let mut neg = with_backward();
+        neg.settings.stride_zero = -0.1;
+        let mut plain = walk();
+        plain.settings.stride_zero = -0.1;
+        for vx in [0.0, 0.001] {
+            let s = neg.scales(c(vx, 0.0));
+            assert!(s[0] < 0.0 && s[3] == 0.0, "{s:?}");
+            assert_eq!(neg.targets(1.3, s, 1.0), plain.targets(1.3, s, 1.0));
+        }
         // At the full backward command it is the backward walk at the same phase.
         let t = 2.0 + 0.3 * w.gait.period();
         let tb = t / w.gait.period() * back.period();
         assert_eq!(
-            w.targets(t, [-1.0, 0.0, 0.0], 1.0),
+            w.targets(t, [0.0, 0.0, 0.0, 1.0], 1.0),
             back.targets_scaled(tb, 1.0)
         );
         // Halfway, halfway between stepping in place and it; the period blends alike.
-        let still = walk().targets(t, [set.stride_zero, 0.0, 0.0], 1.0);
-        let half = w.targets(t, [-0.5, 0.0, 0.0], 1.0);
+        let still = walk().targets(t, [set.stride_zero, 0.0, 0.0, 0.0], 1.0);
+        let half = w.targets(t, [0.0, 0.0, 0.0, 0.5], 1.0);
         let full = back.targets_scaled(tb, 1.0);
         for j in 0..half.len() {
             assert!(
@@ -1121,7 +1183,7 @@ mod tests {
                 "joint {j}"
             );
         }
-        assert!((w.period([-0.5, 0.0, 0.0]) - 1.1 * w.gait.period()).abs() < 1e-12);
+        assert!((w.period([0.0, 0.0, 0.0, 0.5]) - 1.1 * w.gait.period()).abs() < 1e-12);
         // It sidesteps only below half of the way to the backward range, and the shares of a
         // sideways and a backward walk together never exceed the whole.
         assert_eq!(w.lateral_limit(-0.5 * set.range.backward), 0.0);
@@ -1129,10 +1191,10 @@ mod tests {
         assert!((quarter - 0.5 * set.range.lateral).abs() < 1e-12);
         let mut both = w;
         both.sideways = with_sideways().sideways;
-        let (us, ub) = both.shares([-0.8, 0.6, 0.0]);
+        let (us, ub) = both.shares([0.0, 0.6, 0.0, 0.8]);
         assert!((us + ub - 1.0).abs() < 1e-12 && us < 0.6 && ub < 0.8);
         // Stopping from backwards keeps the legs swinging while the backward walk's share falls.
-        assert_eq!(w.moving_share([-0.4, 0.0, 0.0]), 0.4);
+        assert_eq!(w.moving_share([0.0, 0.0, 0.0, 0.4]), 0.4);
         let mut p = Player::new(w);
         p.command(c(-set.range.backward, 0.0)).unwrap();
         let mut k = 0;
@@ -1254,7 +1316,7 @@ mod tests {
         let w = walk();
         let oh = w.gait.params.get(Param::Oh);
         let t = 2.0 + 0.25 * w.gait.period();
-        let turn = w.targets(t, [0.0, 0.0, 1.0], 1.0);
+        let turn = w.targets(t, [0.0, 0.0, 1.0, 0.0], 1.0);
         let straight = w.gait.targets_scaled(t, 1.0);
         // Left swing × 0.5, right × −0.5.
         assert!(((turn[0] - oh) - 0.5 * (straight[0] - oh)).abs() < 1e-12);
@@ -1264,8 +1326,8 @@ mod tests {
             let sum = |c: &JointTargets| c[o] + c[o + 1] + c[o + 2];
             assert!((sum(&turn) - sum(&straight)).abs() < 1e-12);
         }
-        let side = w.targets(t, [0.0, 1.0, 0.0], 1.0);
-        let none = w.targets(t, [0.0, 0.0, 0.0], 1.0);
+        let side = w.targets(t, [0.0, 1.0, 0.0, 0.0], 1.0);
+        let none = w.targets(t, [0.0, 0.0, 0.0, 0.0], 1.0);
         for o in [0, 6] {
             let d = side[o + 3] - none[o + 3];
             assert!((0.0..=0.1 + 1e-12).contains(&d));
@@ -1282,10 +1344,10 @@ mod tests {
             GaitJoint::LeftHipYaw.index(),
             GaitJoint::RightHipYaw.index(),
         );
-        let none = |t: f64| w.targets(t, [0.0, 0.0, 0.0], 1.0);
+        let none = |t: f64| w.targets(t, [0.0, 0.0, 0.0, 0.0], 1.0);
         for k in 0..100 {
             let t = 2.0 + k as f64 * period / 100.0;
-            let turn = w.targets(t, [0.0, 0.0, 1.0], 1.0);
+            let turn = w.targets(t, [0.0, 0.0, 1.0, 0.0], 1.0);
             // The straight walk holds the yaws at 0; turning, the right is the left negated.
             assert_eq!((none(t)[ly], none(t)[ry]), (0.0, 0.0));
             assert!((turn[ly] + turn[ry]).abs() < 1e-12);
@@ -1298,7 +1360,7 @@ mod tests {
         // The left toes turn from −a to +a while its knee lifts (the leg swings), and back while
         // it stands: counter-clockwise for s_w > 0.
         let lift = 2.0 * period + tau * period;
-        let at = |t: f64, sw: f64| w.targets(t, [0.0, 0.0, sw], 1.0)[ly];
+        let at = |t: f64, sw: f64| w.targets(t, [0.0, 0.0, sw, 0.0], 1.0)[ly];
         assert!((at(lift, 1.0) + 0.2).abs() < 1e-9);
         assert!((at(lift + period / 2.0, 1.0) - 0.2).abs() < 1e-9);
         assert!((at(lift + period / 2.0, -0.5) + 0.1).abs() < 1e-9);
@@ -1320,20 +1382,20 @@ mod tests {
         let t = 2.0 + 0.3 * w.gait.period();
         let straight = w.gait.targets_scaled(t, 1.0);
         // At the straight walk's stride: no yaw, the legs' swings × (1 ± 0.3·s_w).
-        let fast = w.targets(t, [1.0, 0.0, 0.5], 1.0);
+        let fast = w.targets(t, [1.0, 0.0, 0.5, 0.0], 1.0);
         assert_eq!(fast[ly], 0.0);
         assert!(((fast[0] - oh) - 1.15 * (straight[0] - oh)).abs() < 1e-12);
         assert!(((fast[6] - oh) - 0.85 * (straight[6] - oh)).abs() < 1e-12);
         // Stepping in place while turning (stride 0.5 at s_w = 1): the yaw whole, k_w = 0.5.
-        let still = w.targets(t, [0.5, 0.0, 1.0], 1.0);
+        let still = w.targets(t, [0.5, 0.0, 1.0, 0.0], 1.0);
         let in_place = {
             let mut v = w;
             v.settings.turn_stride_fast = None;
-            v.targets(t, [0.5, 0.0, 1.0], 1.0)
+            v.targets(t, [0.5, 0.0, 1.0, 0.0], 1.0)
         };
         assert_eq!(still, in_place);
         // Halfway: half the yaw.
-        let half = w.targets(t, [0.75, 0.0, 1.0], 1.0);
+        let half = w.targets(t, [0.75, 0.0, 1.0, 0.0], 1.0);
         assert!((half[ly] - 0.5 * still[ly]).abs() < 1e-12);
     }
 
@@ -1494,6 +1556,91 @@ mod tests {
             t += dt;
             assert!(t < 10.0, "stops within 0.6 s at 0.5 m/s² and a ramp");
         }
+    }
+
+    #[test]
+    fn stopping_from_turning_by_hip_yaw_slows_the_turn_before_it_lowers_the_legs() {
+        // The amplitude the player lowers to, per tick, stopping from turning in place at the
+        // full rate; accel 0.8 rad/s² so that the turn takes a second to stop.
+        let stop = |turn_yaw: f64| {
+            let mut w = walk();
+            w.settings.turn_yaw = turn_yaw;
+            w.settings.accel[2] = 0.8;
+            let mut p = Player::new(w);
+            let full = Command {
+                vx: 0.0,
+                vy: 0.0,
+                wz: 0.8,
+            };
+            p.command(full).unwrap();
+            let dt = 0.01;
+            let mut t = 0.0;
+            while t < 3.0 {
+                p.targets(t);
+                t += dt;
+            }
+            assert_eq!(p.active(), full);
+            p.command(Command::STOP).unwrap();
+            let mut seen = vec![];
+            while !p.active().is_stop() || p.amplitude() > 0.0 {
+                p.targets(t);
+                seen.push((p.active().wz / 0.8, p.amplitude()));
+                t += dt;
+                assert!(t < 10.0, "stops");
+            }
+            seen
+        };
+        // By hip yaw: whole while the turn is more than a tenth of its range.
+        for (share, amp) in stop(0.2) {
+            if share > SLOWING_SHARE {
+                assert_eq!(amp, 1.0, "turning share {share:.3}");
+            }
+        }
+        // By the differential stride alone the legs lower at once, as a walk stepping in place.
+        let bare = stop(0.0);
+        assert!(bare.iter().any(|&(share, amp)| share > 0.5 && amp < 1.0));
+    }
+
+    #[test]
+    fn the_combined_limit_scales_a_command_down_along_itself() {
+        let mut set = walk().settings;
+        let c = Command {
+            vx: -0.15,
+            vy: 0.05,
+            wz: 0.4,
+        };
+        // No limit: as commanded. Shares 1 + 0.5 + 0.5 = 2 against a limit of 1: halved.
+        assert_eq!(set.combined_limit(c), c);
+        set.combined = Some(1.0);
+        let half = set.combined_limit(c).to_array();
+        for (h, v) in half.iter().zip(c.to_array()) {
+            assert!((h - 0.5 * v).abs() < 1e-12, "{half:?}");
+        }
+        // Within it, and forward speeds against the forward range.
+        let small = Command {
+            vx: 0.15,
+            vy: 0.02,
+            wz: 0.0,
+        };
+        assert_eq!(set.combined_limit(small), small);
+        // The player plays the scaled command.
+        let mut p = Player::new(OmniWalk {
+            settings: set,
+            ..walk()
+        });
+        p.command(c).unwrap();
+        for k in 0..2000 {
+            p.targets(k as f64 * 0.01);
+        }
+        let played = p.active().to_array();
+        for (h, v) in half.iter().zip(played) {
+            assert!((h - v).abs() < 1e-9, "{played:?}");
+        }
+        set.combined = Some(0.0);
+        assert_eq!(
+            set.check().unwrap_err(),
+            "combined = 0: must be a number in (0, 100]"
+        );
     }
 
     #[test]

@@ -309,6 +309,7 @@ pub(crate) mod tests {
             sideways_speeds: None,
             backward_accel: None,
             heading_gain: None,
+            combined: None,
         }
     }
 

@@ -1,6 +1,6 @@
 //! Turning by hip yaw: the rolls the kinematics give keep a sole in place and level while its
-//! hip yaw turns, and the league robots' commanded walks turn in place at their range either
-//! way (in process, noise off).
+//! hip yaw turns, and the league robots' and the Nao's commanded walks turn in place at their
+//! range either way (in process, noise off).
 use gait::GaitJoint;
 use gait::omni::{Command, OmniFile};
 use sim::course::{GoTo, Step, run_course};
@@ -66,17 +66,21 @@ fn the_rolls_keep_the_sole_in_place_and_level_as_the_hip_yaw_turns() {
             "{name}: {kept:?} {base:?}"
         );
     }
-    // Robots without hip yaw joints turn by the differential stride.
-    for name in ["robonova", "nao"] {
+    // Robots without hip yaw joints turn by the differential stride; the Nao's hip yaw-pitch
+    // joints are mapped as its hip yaws.
+    let rolls = |name: &str| {
         let r = Robot::load(name).unwrap();
         let mut data = MjData::new(&r.model);
-        assert!(r.yaw_roll(&mut data, &r.rest_gait()).is_none(), "{name}");
-    }
+        r.yaw_roll(&mut data, &r.rest_gait())
+    };
+    assert!(rolls("robonova").is_none());
+    assert!(rolls("nao").is_some());
 }
 
 #[test]
-fn the_league_robots_turn_in_place_at_their_range_either_way() {
-    for name in ["t1", "k1"] {
+fn the_league_robots_and_the_nao_turn_in_place_at_their_range_either_way() {
+    // The Nao by its hip yaw-pitch joints, mapped as hip yaws (robots/nao/nao.toml).
+    for name in ["t1", "k1", "nao"] {
         let r = Robot::load(name).unwrap();
         let path = format!(
             "{}/../../robots/{name}/omni.json",

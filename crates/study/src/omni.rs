@@ -43,14 +43,25 @@ pub struct LearnConfig {
     /// with and written into the omni walk ([`OmniSettings::heading_gain`]).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub heading_gain: Option<f64>,
-    /// A learned sideways walk's acceleration limit (`--sideways-accel`), a share of its range
-    /// per second (None: [`SIDEWAYS_ACCEL`]).
+    /// The sideways command's acceleration limit (`--sideways-accel`), a share of its range per
+    /// second: a learned sideways walk's (None: [`SIDEWAYS_ACCEL`]) or, without one, the sidestep
+    /// term's, whose candidates are then measured blended in at it (None: switched on at once,
+    /// the whole range in a second).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub sideways_accel: Option<f64>,
     /// A learned backward walk's acceleration limit (`--backward-accel`), a share of its range
     /// per second (None: [`BACKWARD_ACCEL`]).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub backward_accel: Option<f64>,
+    /// Turning's acceleration limit (`--turn-accel`), a share of the turning range per second
+    /// (None: [`TURN_ACCEL`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub turn_accel: Option<f64>,
+    /// The largest sum of a played command's shares of its ranges (`--combined`; None: no
+    /// limit), written into the omni walk ([`OmniSettings::combined`]; the measurements, each
+    /// along one component, do not use it).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub combined: Option<f64>,
     /// Trials per candidate.
     pub trials: usize,
     /// Seconds each candidate's command is held.
@@ -76,21 +87,30 @@ impl LearnConfig {
         }
         .check()
         .map_err(|e| anyhow::anyhow!("--heading-gain: {}", e.replace("heading_gain = ", "")))?;
-        for (name, share, walk) in [
-            ("sideways", self.sideways_accel, &self.sideways),
-            ("backward", self.backward_accel, &self.backward),
+        // --sideways-accel sets the learned sideways walk's or else the sidestep term's.
+        for (flag, v) in [
+            ("--sideways-accel", self.sideways_accel),
+            ("--backward-accel", self.backward_accel),
+            ("--turn-accel", self.turn_accel),
         ] {
-            let Some(a) = share else { continue };
+            let Some(a) = v else { continue };
             if !(a.is_finite() && a > 0.0 && a <= MAX_ACCEL_SHARE) {
                 bail!(
-                    "--{name}-accel = {a}: must be a share of the range per second in (0, {MAX_ACCEL_SHARE}]"
+                    "{flag} = {a}: must be a share of the range per second in (0, {MAX_ACCEL_SHARE}]"
                 );
             }
-            if walk.is_none() {
-                bail!(
-                    "--{name}-accel sets a learned {name} walk's acceleration: it needs --{name} WALK"
-                );
-            }
+        }
+        if let Some(c) = self.combined
+            && !(c.is_finite() && c > 0.0 && c <= 3.0)
+        {
+            bail!(
+                "--combined = {c}: must be a sum of the command's shares of its ranges in (0, 3]"
+            );
+        }
+        if self.backward_accel.is_some() && self.backward.is_none() {
+            bail!(
+                "--backward-accel sets a learned backward walk's acceleration: it needs --backward WALK"
+            );
         }
         Ok(())
     }
@@ -106,6 +126,8 @@ impl Default for LearnConfig {
             heading_gain: None,
             sideways_accel: None,
             backward_accel: None,
+            turn_accel: None,
+            combined: None,
             trials: 5,
             seconds: 8.0,
             seed: 1,
@@ -254,7 +276,7 @@ impl Journal {
 /// Candidate values of each term (the backward ones: b, the negated stride at full backward
 /// speed; 0 steps with no swing, which already walks backwards on the robots here).
 const BACKWARD: [f64; 5] = [0.6, 0.4, 0.2, 0.1, 0.0];
-const LATERAL: [f64; 5] = [0.16, 0.12, 0.08, 0.04, 0.02];
+const LATERAL: [f64; 9] = [0.32, 0.28, 0.24, 0.2, 0.16, 0.12, 0.08, 0.04, 0.02];
 const TURN: [f64; 6] = [1.0, 0.75, 0.5, 0.25, 0.15, 0.1];
 /// Hip yaw amplitudes (rad) tried for turning, on robots with hip yaw joints.
 const TURN_YAW: [f64; 8] = [0.3, 0.25, 0.2, 0.175, 0.15, 0.125, 0.1, 0.05];
@@ -267,8 +289,12 @@ pub const SIDEWAYS_ACCEL: f64 = 0.25;
 /// (the T1's first backward walk stopping from its range in 1.6 s fell in 6 of 10 trials, in
 /// 7.6 s in none).
 pub const BACKWARD_ACCEL: f64 = 0.125;
-/// The largest acceleration limit `--sideways-accel` and `--backward-accel` take (shares of the
-/// range per second).
+/// Turning's acceleration limit by default, as a share of the turning range per second: the
+/// whole range in a second. The Nao turning by its hip yaw-pitch joints stopped turning so fast
+/// that `courses/square.toml` fell in 6 of 20 trials in process, at a quarter of it in none.
+pub const TURN_ACCEL: f64 = 1.0;
+/// The largest acceleration limit `--sideways-accel`, `--backward-accel` and `--turn-accel`
+/// take (shares of the range per second).
 pub const MAX_ACCEL_SHARE: f64 = 10.0;
 /// The least backward speed (m/s) a learned backward walk must reach to count.
 const MIN_BACKWARD: f64 = 0.02;
@@ -350,6 +376,7 @@ fn unit_settings(yaw_roll: [[f64; 2]; 2]) -> OmniSettings {
         sideways_speeds: None,
         backward_accel: None,
         heading_gain: None,
+        combined: None,
     }
 }
 
@@ -413,18 +440,37 @@ fn quarter_speeds(
         .then(|| [0, 1, 2].map(|k| sign * partial[k].achieved[axis]))
 }
 
-/// `unit` with command component `axis` blended in at [`SIDEWAYS_ACCEL`], as a learned walk is
-/// measured.
-fn blended_in(unit: OmniSettings, axis: usize) -> OmniSettings {
+/// `unit` with command component `axis` blended in at `share` of its range per second, as a
+/// learned walk is measured ([`SIDEWAYS_ACCEL`]).
+fn blended_in(unit: OmniSettings, axis: usize, share: f64) -> OmniSettings {
     let mut set = unit;
-    set.accel[axis] = SIDEWAYS_ACCEL;
+    set.accel[axis] = share;
     set
+}
+
+/// `unit` with the turning measured (`turn`: by hip yaw, term "turn_yaw", or by the
+/// differential stride, "turn"; none: as it was), which heading hold turns by while a later
+/// stage is measured.
+fn with_turning(unit: OmniSettings, turn: Option<Trial>) -> OmniSettings {
+    let Some(t) = turn else { return unit };
+    let by_yaw = t.term == "turn_yaw";
+    OmniSettings {
+        range: Range {
+            turn: t.achieved[2].abs(),
+            ..unit.range
+        },
+        turn_yaw: if by_yaw { turn_sign(&t) } else { 0.0 },
+        turn_stride_zero: if by_yaw { t.stride } else { None },
+        turn_stride: if by_yaw { 0.0 } else { turn_sign(&t) },
+        ..unit
+    }
 }
 
 /// Sidestepping: the largest hip roll whose trials all stay up stepping either way and move at
 /// least MIN_SIDESTEP each way (opposite ways), at the slower way's speed (a sidestep measured
 /// one way only gave the T1 a range of 0.008 m/s whose other way fell in the league server).
-fn sidestep(measure: &mut Measure, unit: OmniSettings) -> Option<Trial> {
+fn sidestep(measure: &mut Measure, unit: OmniSettings, blend: Option<f64>) -> Option<Trial> {
+    let unit = blend.map_or(unit, |share| blended_in(unit, 1, share));
     LATERAL.into_iter().find_map(|l| {
         let set = OmniSettings {
             lateral_roll: l,
@@ -445,7 +491,7 @@ fn sidestep(measure: &mut Measure, unit: OmniSettings) -> Option<Trial> {
 fn sideways_walk(measure: &mut Measure, unit: OmniSettings, name: &str) -> Result<Trial> {
     // Blended in as the walk will be (a quarter of the range per second, [`Terms::settings`]):
     // the K1's, switched on at once, fell in 10 of 10 trials, blended in over 4 s in none.
-    let set = blended_in(unit, 1);
+    let set = blended_in(unit, 1, SIDEWAYS_ACCEL);
     let left = measure("sideways", 1.0, set, Command::from_array([0.0, 1.0, 0.0]));
     let right = measure("sideways", 1.0, set, Command::from_array([0.0, -1.0, 0.0]));
     let (l, r) = (left.achieved[1], right.achieved[1]);
@@ -467,7 +513,7 @@ fn sideways_walk(measure: &mut Measure, unit: OmniSettings, name: &str) -> Resul
 /// seconds (as a sideways walk; it is played blended in and out at [`BACKWARD_ACCEL`]), staying
 /// up and moving backwards at least MIN_BACKWARD; an error otherwise.
 fn backward_walk(measure: &mut Measure, unit: OmniSettings, name: &str) -> Result<Trial> {
-    let set = blended_in(unit, 0);
+    let set = blended_in(unit, 0, SIDEWAYS_ACCEL);
     let t = measure(
         "backward_walk",
         1.0,
@@ -488,14 +534,20 @@ fn backward_walk(measure: &mut Measure, unit: OmniSettings, name: &str) -> Resul
 /// The backward speeds (m/s, positive) a quarter, half and three quarters of a learned backward
 /// walk's share (blended in as [`backward_walk`] measures it); `None` when one of them falls.
 fn backward_speeds(measure: &mut Measure, unit: OmniSettings) -> Option<[f64; 3]> {
-    quarter_speeds(measure, "backward_share", blended_in(unit, 0), 0, -1.0)
+    quarter_speeds(
+        measure,
+        "backward_share",
+        blended_in(unit, 0, SIDEWAYS_ACCEL),
+        0,
+        -1.0,
+    )
 }
 
 /// The sideways speeds (m/s, positive) a quarter, half and three quarters of a learned sideways
 /// walk's share, each the slower of left and right (blended in as [`sideways_walk`] measures
 /// it); `None` when one of them falls.
 fn sideways_speeds(measure: &mut Measure, unit: OmniSettings) -> Option<[f64; 3]> {
-    let set = blended_in(unit, 1);
+    let set = blended_in(unit, 1, SIDEWAYS_ACCEL);
     let left = quarter_speeds(measure, "sideways_share", set, 1, 1.0);
     let right = quarter_speeds(measure, "sideways_share", set, 1, -1.0);
     let (left, right) = (left?, right?);
@@ -604,8 +656,11 @@ struct Terms {
     turn: Option<Trial>,
     turn_stride_fast: Option<f64>,
     heading_gain: Option<f64>,
-    /// The learned walks' accelerations (shares of their ranges per second): sideways, backward.
-    accel: [f64; 2],
+    combined: Option<f64>,
+    /// The accelerations of the sideways command (None: a learned sideways walk's
+    /// [`SIDEWAYS_ACCEL`], the sidestep term's whole range in a second), the learned backward
+    /// walk and turning (shares of their ranges per second).
+    accel: (Option<f64>, f64, f64),
 }
 
 impl Terms {
@@ -613,6 +668,7 @@ impl Terms {
     /// refuses such commands).
     fn settings(&self, yaw_roll: [[f64; 2]; 2]) -> OmniSettings {
         let yaw = self.turn.filter(|t| t.term == "turn_yaw");
+        let turning = with_turning(unit_settings(yaw_roll), self.turn);
         let range = Range {
             forward: self.fwd.achieved[0],
             backward: self.back.map_or(0.0, |t| -t.achieved[0]),
@@ -636,19 +692,18 @@ impl Terms {
                 .side
                 .filter(|t| t.term == "lateral")
                 .map_or(0.0, |t| t.value * t.achieved[1].signum()),
-            turn_stride: self
-                .turn
-                .filter(|t| t.term == "turn")
-                .map_or(0.0, |t| turn_sign(&t)),
-            turn_yaw: yaw.map_or(0.0, |t| turn_sign(&t)),
-            turn_stride_zero: yaw.and_then(|t| t.stride),
+            turn_stride: turning.turn_stride,
+            turn_yaw: turning.turn_yaw,
+            turn_stride_zero: turning.turn_stride_zero,
             turn_stride_fast: self.turn_stride_fast,
             yaw_roll: if yaw.is_some() {
                 yaw_roll
             } else {
                 [[0.0; 2]; 2]
             },
-            // Sideways (by the sidestep term) and turning: the whole range in a second; forward
+            // Sideways by the sidestep term: the whole range in a second unless
+            // `--sideways-accel` says; turning at `--turn-accel` (the whole range in a second by
+            // default); forward
             // and back in four (a fast walk that stops in a second falls: measured on the Nao,
             // courses/mixed.toml fell 10 of 10 from 0.41 m/s with 0.81 m/s², 0 of 6 with
             // 0.2 m/s²). A learned sideways walk steps as fast as a forward one, and stops as
@@ -656,18 +711,24 @@ impl Terms {
             // four seconds in none.
             accel: [
                 range.forward / 4.0,
-                if self.side.is_some_and(|t| t.term == "sideways") {
-                    range.lateral * self.accel[0]
-                } else {
-                    or_one(range.lateral)
-                },
-                or_one(range.turn),
+                or_one(
+                    range.lateral
+                        * self.accel.0.unwrap_or(
+                            if self.side.is_some_and(|t| t.term == "sideways") {
+                                SIDEWAYS_ACCEL
+                            } else {
+                                1.0
+                            },
+                        ),
+                ),
+                or_one(range.turn * self.accel.2),
             ],
             backward_accel: self
                 .back
                 .filter(|t| t.term == "backward_walk")
-                .map(|_| range.backward * self.accel[1]),
+                .map(|_| range.backward * self.accel.1),
             heading_gain: self.heading_gain,
+            combined: self.combined,
         }
     }
 }
@@ -681,6 +742,8 @@ fn optional_flags(config: &LearnConfig) -> String {
         ("heading-gain", num(config.heading_gain)),
         ("sideways-accel", num(config.sideways_accel)),
         ("backward-accel", num(config.backward_accel)),
+        ("turn-accel", num(config.turn_accel)),
+        ("combined", num(config.combined)),
     ]
     .into_iter()
     .filter_map(|(name, v)| v.map(|v| format!(" --{name} {v}")))
@@ -818,9 +881,9 @@ pub fn learn(
         .backward
         .as_ref()
         .and_then(|_| backward_speeds(&mut measure, unit));
-    let side = match &config.sideways {
+    let side_walk = match &config.sideways {
         Some(name) => Some(sideways_walk(&mut measure, unit, name)?),
-        None => sidestep(&mut measure, unit),
+        None => None,
     };
     let sideways_speeds = config
         .sideways
@@ -844,6 +907,18 @@ pub fn learn(
         )
     });
     let turn_stride_fast = yaw.map(|y| turn_stride_fast(&mut measure, unit, &y, &fwd));
+    // The sidestep term after turning: its hip roll turns the robot as it steps (the K1 by
+    // ±0.3 rad/s, the Nao by 0.2), so heading hold (`--heading-gain`) turns against that, by
+    // the turning just measured, while its candidates are measured, as it will when the walk
+    // plays. (A learned sideways walk, measured before turning, holds its heading itself.)
+    let side = match side_walk {
+        Some(t) => Some(t),
+        None => sidestep(
+            &mut measure,
+            with_turning(unit, turn),
+            config.sideways_accel,
+        ),
+    };
     let terms = Terms {
         fwd,
         zero,
@@ -855,10 +930,12 @@ pub fn learn(
         turn,
         turn_stride_fast,
         heading_gain: config.heading_gain,
-        accel: [
-            config.sideways_accel.unwrap_or(SIDEWAYS_ACCEL),
+        combined: config.combined,
+        accel: (
+            config.sideways_accel,
             config.backward_accel.unwrap_or(BACKWARD_ACCEL),
-        ],
+            config.turn_accel.unwrap_or(TURN_ACCEL),
+        ),
     };
     let settings = terms.settings(unit.yaw_roll);
     settings.check().map_err(anyhow::Error::msg)?;

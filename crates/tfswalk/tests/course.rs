@@ -50,14 +50,20 @@ fn the_nao_omni_walk_plays_the_mixed_course_and_tracks_its_commands() {
     assert_eq!(s["falls"], 0);
     let steps = s["steps"].as_array().unwrap();
     assert_eq!(steps.len(), 7);
-    // Forward, then sideways left and right: each moves the way it is told.
+    // Forward, then sideways left and right: each moves the way it is told (the right step,
+    // 3 s after the left one at a quarter of the sideways range per second, by slowing the
+    // leftward step: since 2026-12-18 the Nao sidesteps at 0.32 m/s and accelerates so).
     let achieved = |i: usize, k: usize| steps[i]["achieved"][k].as_f64().unwrap();
     assert!(achieved(0, 0) > 0.2, "{}", steps[0]);
     assert!(
-        achieved(1, 1) > 0.05 && achieved(2, 1) < -0.05,
-        "{}",
-        steps[1]
+        achieved(1, 1) > 0.05 && achieved(2, 1) < achieved(1, 1) - 0.05,
+        "{} {}",
+        steps[1],
+        steps[2]
     );
+    // Backwards, then turning in place.
+    assert!(achieved(3, 0) < -0.2, "{}", steps[3]);
+    assert!(achieved(4, 2) > 0.5, "{}", steps[4]);
     // Standing still: no motion.
     assert!(achieved(5, 0).abs() < 0.02 && achieved(5, 1).abs() < 0.02);
     assert!(dir.join("xy.png").exists() && dir.join("xy.svg").exists());
@@ -203,6 +209,14 @@ fn bad_courses_and_walks_fail_with_one_clear_line() {
     fails(
         &[&learn[..], &["--backward-accel", "0.5", "--out", out]].concat(),
         "--backward-accel sets a learned backward walk's acceleration: it needs --backward WALK",
+    );
+    fails(
+        &[&learn[..], &["--turn-accel", "11", "--out", out]].concat(),
+        "--turn-accel = 11: must be a share of the range per second in (0, 10]",
+    );
+    fails(
+        &[&learn[..], &["--combined", "4", "--out", out]].concat(),
+        "--combined = 4: must be a sum of the command's shares of its ranges in (0, 3]",
     );
     assert!(
         !dir.join("never.progress.jsonl").exists(),

@@ -169,14 +169,25 @@ pub struct LearnArgs {
     /// Measured with and written into the omni walk ("heading_gain"; docs/omni.md)
     #[arg(long, value_name = "K")]
     pub heading_gain: Option<f64>,
-    /// The learned sideways walk's acceleration limit, a share of its range per second (0 to
-    /// 10; default 0.25: the full sideways command in four seconds)
+    /// The sideways command's acceleration limit, a share of its range per second (0 to 10):
+    /// the learned sideways walk's (default 0.25: the full sideways command in four seconds)
+    /// or, without --sideways, the sidestep term's, whose hip roll candidates are then measured
+    /// blended in at it (default: measured switched on at once, the whole range in a second)
     #[arg(long, value_name = "SHARE")]
     pub sideways_accel: Option<f64>,
     /// The learned backward walk's acceleration limit, a share of its range per second (0 to
     /// 10; default 0.125: the full backward command in eight seconds)
     #[arg(long, value_name = "SHARE")]
     pub backward_accel: Option<f64>,
+    /// Turning's acceleration limit, a share of the turning range per second (0 to 10; default
+    /// 1: the full turning command in a second)
+    #[arg(long, value_name = "SHARE")]
+    pub turn_accel: Option<f64>,
+    /// The largest sum of a played command's shares of its ranges, |vx|/(forward or backward
+    /// range) + |vy|/lateral + |wz|/turn (0 to 3; default none): a command beyond it is played
+    /// scaled down to it. Written into the omni walk ("combined"; docs/omni.md)
+    #[arg(long, value_name = "SUM")]
+    pub combined: Option<f64>,
     /// Trials per candidate.
     #[arg(long, default_value_t = 5)]
     pub trials: usize,
@@ -213,6 +224,8 @@ pub fn run_omni(c: OmniCmd) -> Result<()> {
         heading_gain: a.heading_gain,
         sideways_accel: a.sideways_accel,
         backward_accel: a.backward_accel,
+        turn_accel: a.turn_accel,
+        combined: a.combined,
         trials: a.trials,
         seconds: a.seconds,
         seed: a.seed,
