@@ -59,13 +59,14 @@
 //! Every term is affine in c (vx piecewise, at 0), so the targets are continuous in c; at c = (forward, 0, 0)
 //! the walk is the straight walk, bit for bit. A [`Player`] plays a walk under changing commands:
 //! a new command is approached at step boundaries (every T/2), each component by at most its
-//! acceleration limit × T/2 per step (a walk with `combined` approaches the command scaled down so
-//! that its shares of the ranges sum to at most that, [`OmniSettings::combined_limit`]); the zero command lowers every amplitude to the initial
+//! acceleration limit × T/2 per step (a walk with `combined` approaches the command scaled down
+//! so that its shares of the ranges sum to at most that, [`OmniSettings::combined_limit`]); the
+//! zero command lowers every amplitude to the initial
 //! posture (standing) at the walk's start-up ramp rate, but not below the stride's share of the
 //! way from stepping in place to the straight walk's (or |s_y|, the sidestep's share of its
 //! range, or |s_w| turning by hip yaw, if larger; [`OmniWalk::moving_share`]) over
-//! [`SLOWING_SHARE`] (capped at 1): a walk at speed first slows its stride
-//! (or its sidestep, or its turn) with its legs swinging whole, then lowers them as it comes to stepping in
+//! [`SLOWING_SHARE`] (capped at 1): a walk at speed first slows its stride (or its sidestep, or
+//! its turn) with its legs swinging whole, then lowers them as it comes to stepping in
 //! place (lowering them at speed threw the T1 forward in 5 of 5 trials stopping from full speed;
 //! an early learned sideways walk of the T1 stopping from 0.3 m/s at 0.3 m/s² fell in 5 of 5
 //! without the sidestep's share, 4 of 5 with it, and in none at a quarter of that acceleration,
@@ -204,9 +205,9 @@ pub struct OmniSettings {
     /// The largest sum of a played command's shares of its ranges, |vx|/(forward or backward) +
     /// |vy|/lateral + |ωz|/turn (None: no limit, each component within its own range): a
     /// command beyond it is played scaled down to it, every component alike (walk engines
-    /// bound their commands so; the Nao sidestepping by 0.32 rad of hip roll fell in 15 of 20
-    /// trials of `courses/random.toml` in process, all as it stepped backwards, sideways and
-    /// turned at once).
+    /// bound their commands so; the Nao sidestepping by 0.32 rad of hip roll fell in 9 of 20
+    /// trials of `courses/random.toml` in process, stepping backwards, sideways and turning at
+    /// once; in 2 with a limit of 1).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub combined: Option<f64>,
 }

@@ -290,8 +290,9 @@ pub const SIDEWAYS_ACCEL: f64 = 0.25;
 /// 7.6 s in none).
 pub const BACKWARD_ACCEL: f64 = 0.125;
 /// Turning's acceleration limit by default, as a share of the turning range per second: the
-/// whole range in a second. The Nao turning by its hip yaw-pitch joints stopped turning so fast
-/// that `courses/square.toml` fell in 6 of 20 trials in process, at a quarter of it in none.
+/// whole range in a second. (The Nao turning by its hip yaw-pitch joints fell in 6 of 20
+/// trials of `courses/square.toml` in process so, at a quarter of it in none, but its slalom
+/// needs the whole: `omni:nao` turns at half, `--turn-accel 0.5`.)
 pub const TURN_ACCEL: f64 = 1.0;
 /// The largest acceleration limit `--sideways-accel`, `--backward-accel` and `--turn-accel`
 /// take (shares of the range per second).
@@ -676,6 +677,12 @@ impl Terms {
             turn: self.turn.map_or(0.0, |t| t.achieved[2].abs()),
         };
         let or_one = |v: f64| if v > 0.0 { v } else { 1.0 };
+        let learned_sideways = self.side.is_some_and(|t| t.term == "sideways");
+        let lateral_share = self.accel.0.unwrap_or(if learned_sideways {
+            SIDEWAYS_ACCEL
+        } else {
+            1.0
+        });
         OmniSettings {
             range,
             stride_zero: self.zero,
@@ -702,25 +709,15 @@ impl Terms {
                 [[0.0; 2]; 2]
             },
             // Sideways by the sidestep term: the whole range in a second unless
-            // `--sideways-accel` says; turning at `--turn-accel` (the whole range in a second by
-            // default); forward
-            // and back in four (a fast walk that stops in a second falls: measured on the Nao,
-            // courses/mixed.toml fell 10 of 10 from 0.41 m/s with 0.81 m/s², 0 of 6 with
-            // 0.2 m/s²). A learned sideways walk steps as fast as a forward one, and stops as
+            // `--sideways-accel` says; turning at `--turn-accel` (by default the whole range in
+            // a second); forward and back in four (a fast walk that stops in a second falls:
+            // measured on the Nao, courses/mixed.toml fell 10 of 10 from 0.41 m/s with
+            // 0.81 m/s², 0 of 6 with 0.2 m/s²). A learned sideways walk steps as fast as a forward one, and stops as
             // slowly: the T1's, stopping from 0.3 m/s in a second, fell in 4 of 5 trials, in
             // four seconds in none.
             accel: [
                 range.forward / 4.0,
-                or_one(
-                    range.lateral
-                        * self.accel.0.unwrap_or(
-                            if self.side.is_some_and(|t| t.term == "sideways") {
-                                SIDEWAYS_ACCEL
-                            } else {
-                                1.0
-                            },
-                        ),
-                ),
+                or_one(range.lateral * lateral_share),
                 or_one(range.turn * self.accel.2),
             ],
             backward_accel: self
@@ -881,10 +878,11 @@ pub fn learn(
         .backward
         .as_ref()
         .and_then(|_| backward_speeds(&mut measure, unit));
-    let side_walk = match &config.sideways {
-        Some(name) => Some(sideways_walk(&mut measure, unit, name)?),
-        None => None,
-    };
+    let side_walk = config
+        .sideways
+        .as_deref()
+        .map(|name| sideways_walk(&mut measure, unit, name))
+        .transpose()?;
     let sideways_speeds = config
         .sideways
         .as_ref()
@@ -911,14 +909,13 @@ pub fn learn(
     // ±0.3 rad/s, the Nao by 0.2), so heading hold (`--heading-gain`) turns against that, by
     // the turning just measured, while its candidates are measured, as it will when the walk
     // plays. (A learned sideways walk, measured before turning, holds its heading itself.)
-    let side = match side_walk {
-        Some(t) => Some(t),
-        None => sidestep(
+    let side = side_walk.or_else(|| {
+        sidestep(
             &mut measure,
             with_turning(unit, turn),
             config.sideways_accel,
-        ),
-    };
+        )
+    });
     let terms = Terms {
         fwd,
         zero,
