@@ -86,7 +86,15 @@ fn init_finds_the_bundled_robots_joint_maps_and_signs() {
     ] {
         let (ok, text, map) = init(&model, &dir.join(format!("{robot}.toml")));
         assert!(ok, "{robot}: {text}");
-        let want = shipped(robot);
+        // The Nao's hip yaw-pitch joints (45° between Z and Y) are no yaws to `robot init`;
+        // its shipped description maps them as its hip yaws by hand (docs/omni.md).
+        let mut want = shipped(robot);
+        if robot == "nao" {
+            let all = want.len();
+            want.retain(|j| !j.0.ends_with("hip_yaw"));
+            assert_eq!(all - want.len(), 2, "the Nao's shipped hip yaws");
+        }
+        assert_eq!(map.len(), want.len(), "{robot}");
         for (got, want) in map.iter().zip(&want) {
             assert_eq!(got.0, want.0);
             assert_eq!((&got.1, got.2), (&want.1, want.2), "{robot} {}", got.0);
