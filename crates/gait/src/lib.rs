@@ -17,6 +17,7 @@
 //! * [`omni`] — the commanded walk: forward, backward, sideways and turning speed set a straight
 //!   walk's terms, played under changing commands with rate limits (this project's).
 //! * [`template`] — a walk without its parameter values (model, knee, heading hold, start-up).
+//! * [`serde_field`] — defaults and skip predicates of the files' optional numeric fields.
 //!
 //! # Sign conventions (the one place they are defined)
 //! Every angle this crate produces is in radians and is a rotation about an axis of the *torso* frame
@@ -55,6 +56,7 @@ pub mod model;
 pub mod omni;
 pub mod pace;
 pub mod preset;
+pub mod serde_field;
 pub mod sidestep;
 pub mod space;
 pub mod steer;

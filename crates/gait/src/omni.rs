@@ -170,7 +170,7 @@ pub struct OmniSettings {
     pub turn_stride_fast: Option<f64>,
     /// Hip yaw amplitude at s_w = 1, a (rad; 0: no yaw, the robot turns by the differential
     /// stride alone). Only robots with hip yaw joints play it.
-    #[serde(default, skip_serializing_if = "is_zero")]
+    #[serde(default, skip_serializing_if = "crate::serde_field::is_zero")]
     pub turn_yaw: f64,
     /// Hip roll and ankle roll per rad of hip yaw, `[hip, ankle]` for the left and the right leg:
     /// what keeps each sole in place and level as its hip yaw turns (from the robot's kinematics,
@@ -455,10 +455,6 @@ pub const MAX_TURN_YAW: f64 = 0.6;
 
 /// The largest roll per rad of hip yaw that `yaw_roll` may give.
 pub const MAX_YAW_ROLL: f64 = 5.0;
-
-fn is_zero(v: &f64) -> bool {
-    *v == 0.0
-}
 
 fn is_unset(v: &[[f64; 2]; 2]) -> bool {
     v.iter().flatten().all(|c| *c == 0.0)

@@ -31,18 +31,6 @@ use crate::tfs::{Gait, GaitJoint, JointTargets};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
-fn one() -> f64 {
-    1.0
-}
-
-fn is_zero(v: &f64) -> bool {
-    *v == 0.0
-}
-
-fn is_one(v: &f64) -> bool {
-    *v == 1.0
-}
-
 /// The sidestep's settings (`"sidestep": {"roll": …, "phase": …, "ankle": …}`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -50,16 +38,19 @@ pub struct Sidestep {
     /// Hip roll at the profile's peak (rad, in [−[`MAX_ROLL`], [`MAX_ROLL`]]; positive steps left).
     pub roll: f64,
     /// The profile's shift after the knee's lift, in periods (in [−0.5, 0.5]; default 0).
-    #[serde(default, skip_serializing_if = "is_zero")]
+    #[serde(default, skip_serializing_if = "crate::serde_field::is_zero")]
     pub phase: f64,
     /// The share of the hip roll that the ankle roll takes back (in [0, 2]; default 1: the sole
     /// stays parallel to the torso).
-    #[serde(default = "one", skip_serializing_if = "is_one")]
+    #[serde(
+        default = "crate::serde_field::one",
+        skip_serializing_if = "crate::serde_field::is_one"
+    )]
     pub ankle: f64,
     /// Hip yaw (rad, in [−[`MAX_YAW`], [`MAX_YAW`]]; default 0) following the same profile as
     /// yaw·(2g − 1) on each leg: with it a walk whose sidestep would turn it can turn back
     /// within each step. Only robots with hip yaw joints play it.
-    #[serde(default, skip_serializing_if = "is_zero")]
+    #[serde(default, skip_serializing_if = "crate::serde_field::is_zero")]
     pub yaw: f64,
 }
 

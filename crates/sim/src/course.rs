@@ -70,12 +70,8 @@ pub struct RandomCourse {
     /// Seed of the draws.
     pub seed: u64,
     /// Share of the walk's range the draws come from (0, 1].
-    #[serde(default = "one")]
+    #[serde(default = "gait::serde_field::one")]
     pub fraction: f64,
-}
-
-fn one() -> f64 {
-    1.0
 }
 
 /// A course: its steps, or a random course.

@@ -35,12 +35,8 @@ pub struct Tracking {
     /// the walk (default 0: none). The heading error above compares the end of the walk only;
     /// a walk that turns away and back (a sideways walk that crabs along its path turned
     /// 0.5 rad, facing back at the end) escapes it, not this.
-    #[serde(default, skip_serializing_if = "is_zero")]
+    #[serde(default, skip_serializing_if = "gait::serde_field::is_zero")]
     pub drift_weight: f64,
-}
-
-fn is_zero(v: &f64) -> bool {
-    *v == 0.0
 }
 
 fn default_yaw_weight() -> f64 {

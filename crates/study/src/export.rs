@@ -69,17 +69,13 @@ pub struct Servo {
     /// The gait joint it plays (absent for a servo held at `fixed`).
     pub joint: Option<String>,
     /// Direction +1 or −1.
-    #[serde(default = "one")]
+    #[serde(default = "gait::serde_field::one")]
     pub dir: f64,
     /// Zero offset (servo units).
     #[serde(default)]
     pub offset: f64,
     /// A constant unit value for servos that no gait joint drives.
     pub fixed: Option<f64>,
-}
-
-fn one() -> f64 {
-    1.0
 }
 
 #[derive(Deserialize)]

@@ -73,7 +73,12 @@ impl std::str::FromStr for SelectionMethod {
             .into_iter()
             .find(|m| m.name() == s)
             .ok_or_else(|| {
-                format!("unknown selection method '{s}' (expected racing, racing-se or fixed)")
+                let names: Vec<&str> = SelectionMethod::ALL.iter().map(|m| m.name()).collect();
+                format!(
+                    "unknown selection method '{s}' (expected {} or {})",
+                    names[..names.len() - 1].join(", "),
+                    names[names.len() - 1]
+                )
             })
     }
 }

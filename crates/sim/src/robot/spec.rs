@@ -12,7 +12,7 @@ pub struct JointSpec {
     /// The model's joint name.
     pub joint: String,
     /// +1 or −1: the model joint's angle is sign × the gait's angle (gait conventions: see `gait`).
-    #[serde(default = "one")]
+    #[serde(default = "gait::serde_field::one")]
     pub sign: f64,
     /// The model angle (rad) where the gait's angle is zero: model = sign × gait + offset (e.g. a
     /// SimSpark Nao's arms point forward at zero, so its shoulders swing about +π/2).
@@ -41,10 +41,6 @@ impl GaitLink {
     pub fn to_gait(&self, model_angle: f64) -> f64 {
         self.sign * (model_angle - self.offset)
     }
-}
-
-fn one() -> f64 {
-    1.0
 }
 
 /// The fall rule: fallen when the torso is lower than `min_height` or tilted so far that the z
