@@ -148,6 +148,16 @@ pub struct OmniSettings {
     pub backward_stride: f64,
     /// Hip roll of the sidestep at s_y = 1 (rad).
     pub lateral_roll: f64,
+    /// The share of the sidestep's hip roll that its ankle roll takes back (in [0, 2]; default
+    /// 1: the sole stays parallel to the torso, [`Sidestep::ankle`]). Less leaves the sole
+    /// tilted with the leg, its inner edge down as the leg reaches out: the Nao sidestepping by
+    /// 0.32 rad of hip roll fell in 21 of 100 trials of `courses/sidestep.toml` in process with
+    /// the paper's pushes at 1, in 1 of 100 at 0.25 (2026-12-18).
+    #[serde(
+        default = "crate::serde_field::one",
+        skip_serializing_if = "crate::serde_field::is_one"
+    )]
+    pub lateral_ankle: f64,
     /// Differential stride at s_w = 1, k_w (fraction of the hip swing).
     pub turn_stride: f64,
     /// The stride that steps in place while turning at the full rate (|s_w| = 1), z_w: the
@@ -259,6 +269,12 @@ impl OmniSettings {
             if !(v.is_finite() && v.abs() <= max) {
                 return Err(format!("{name} = {v}: must be a number in [-{max}, {max}]"));
             }
+        }
+        let ankle = self.lateral_ankle;
+        if !(ankle.is_finite() && (0.0..=2.0).contains(&ankle)) {
+            return Err(format!(
+                "lateral_ankle = {ankle}: must be a number in [0, 2]"
+            ));
         }
         if let Some(k) = self.heading_gain
             && !(k.is_finite() && (0.0..=20.0).contains(&k))
@@ -671,6 +687,7 @@ impl OmniWalk {
         if sy != 0.0 {
             let step = Sidestep {
                 roll: set.lateral_roll,
+                ankle: set.lateral_ankle,
                 ..Sidestep::default()
             };
             step.apply(g, t, amp * sy, &mut cmd);
@@ -899,6 +916,7 @@ mod tests {
                 backward_accel: None,
                 heading_gain: None,
                 combined: None,
+                lateral_ankle: 1.0,
             },
             sideways: None,
             backward: None,
@@ -1330,6 +1348,34 @@ mod tests {
             assert!((0.0..=0.1 + 1e-12).contains(&d));
             assert!((side[o + 4] - none[o + 4] + d).abs() < 1e-12);
         }
+    }
+
+    #[test]
+    fn the_sidestep_s_ankle_takes_back_its_share_of_the_hip_roll_within_range() {
+        let mut w = walk();
+        w.settings.lateral_ankle = 0.25;
+        let none = |w: &OmniWalk, t| w.targets(t, [0.0, 0.0, 0.0, 0.0], 1.0);
+        let mut moved = false;
+        for k in 0..50 {
+            let t = 2.0 + k as f64 * w.gait.period() / 50.0;
+            let (side, still) = (w.targets(t, [0.0, 1.0, 0.0, 0.0], 1.0), none(&w, t));
+            for o in [0, 6] {
+                let d = side[o + 3] - still[o + 3];
+                moved |= d > 0.01;
+                assert!((side[o + 4] - still[o + 4] + 0.25 * d).abs() < 1e-12);
+            }
+        }
+        assert!(moved);
+        // The default (1) is left out of the file, so files written before read alike.
+        let json = serde_json::to_value(walk().settings).unwrap();
+        assert!(json.get("lateral_ankle").is_none(), "{json}");
+        let json = serde_json::to_value(w.settings).unwrap();
+        assert_eq!(json["lateral_ankle"], 0.25);
+        w.settings.lateral_ankle = 2.5;
+        assert_eq!(
+            w.settings.check().unwrap_err(),
+            "lateral_ankle = 2.5: must be a number in [0, 2]"
+        );
     }
 
     #[test]

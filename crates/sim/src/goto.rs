@@ -310,6 +310,7 @@ pub(crate) mod tests {
             backward_accel: None,
             heading_gain: None,
             combined: None,
+            lateral_ankle: 1.0,
         }
     }
 

@@ -57,6 +57,11 @@ pub struct LearnConfig {
     /// (None: [`TURN_ACCEL`]).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub turn_accel: Option<f64>,
+    /// The share of the sidestep term's hip roll its ankle roll takes back (`--sidestep-ankle`,
+    /// in [0, 2]; None: 1), with which its candidates are measured and which is written into the
+    /// omni walk ([`OmniSettings::lateral_ankle`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sidestep_ankle: Option<f64>,
     /// The largest sum of a played command's shares of its ranges (`--combined`; None: no
     /// limit), written into the omni walk ([`OmniSettings::combined`]; the measurements, each
     /// along one component, do not use it).
@@ -107,6 +112,16 @@ impl LearnConfig {
                 "--combined = {c}: must be a sum of the command's shares of its ranges in (0, 3]"
             );
         }
+        if let Some(a) = self.sidestep_ankle
+            && !(a.is_finite() && (0.0..=2.0).contains(&a))
+        {
+            bail!("--sidestep-ankle = {a}: must be a share of the hip roll in [0, 2]");
+        }
+        if self.sidestep_ankle.is_some() && self.sideways.is_some() {
+            bail!(
+                "--sidestep-ankle shapes the sidestep term, which a learned sideways walk (--sideways) replaces"
+            );
+        }
         if self.backward_accel.is_some() && self.backward.is_none() {
             bail!(
                 "--backward-accel sets a learned backward walk's acceleration: it needs --backward WALK"
@@ -127,6 +142,7 @@ impl Default for LearnConfig {
             sideways_accel: None,
             backward_accel: None,
             turn_accel: None,
+            sidestep_ankle: None,
             combined: None,
             trials: 5,
             seconds: 8.0,
@@ -378,6 +394,7 @@ fn unit_settings(yaw_roll: [[f64; 2]; 2]) -> OmniSettings {
         backward_accel: None,
         heading_gain: None,
         combined: None,
+        lateral_ankle: 1.0,
     }
 }
 
@@ -658,6 +675,8 @@ struct Terms {
     turn_stride_fast: Option<f64>,
     heading_gain: Option<f64>,
     combined: Option<f64>,
+    /// The sidestep term's ankle share (`--sidestep-ankle`, 1 by default).
+    lateral_ankle: f64,
     /// The accelerations of the sideways command (None: a learned sideways walk's
     /// [`SIDEWAYS_ACCEL`], the sidestep term's whole range in a second), the learned backward
     /// walk and turning (shares of their ranges per second).
@@ -726,6 +745,12 @@ impl Terms {
                 .map(|_| range.backward * self.accel.1),
             heading_gain: self.heading_gain,
             combined: self.combined,
+            // The sidestep term's; a learned sideways walk replaces it.
+            lateral_ankle: if self.side.is_some_and(|t| t.term == "lateral") {
+                self.lateral_ankle
+            } else {
+                1.0
+            },
         }
     }
 }
@@ -740,6 +765,7 @@ fn optional_flags(config: &LearnConfig) -> String {
         ("sideways-accel", num(config.sideways_accel)),
         ("backward-accel", num(config.backward_accel)),
         ("turn-accel", num(config.turn_accel)),
+        ("sidestep-ankle", num(config.sidestep_ankle)),
         ("combined", num(config.combined)),
     ]
     .into_iter()
@@ -909,12 +935,13 @@ pub fn learn(
     // ±0.3 rad/s, the Nao by 0.2), so heading hold (`--heading-gain`) turns against that, by
     // the turning just measured, while its candidates are measured, as it will when the walk
     // plays. (A learned sideways walk, measured before turning, holds its heading itself.)
+    let lateral_ankle = config.sidestep_ankle.unwrap_or(1.0);
     let side = side_walk.or_else(|| {
-        sidestep(
-            &mut measure,
-            with_turning(unit, turn),
-            config.sideways_accel,
-        )
+        let unit = OmniSettings {
+            lateral_ankle,
+            ..with_turning(unit, turn)
+        };
+        sidestep(&mut measure, unit, config.sideways_accel)
     });
     let terms = Terms {
         fwd,
@@ -928,6 +955,7 @@ pub fn learn(
         turn_stride_fast,
         heading_gain: config.heading_gain,
         combined: config.combined,
+        lateral_ankle,
         accel: (
             config.sideways_accel,
             config.backward_accel.unwrap_or(BACKWARD_ACCEL),

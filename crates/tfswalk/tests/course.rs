@@ -215,6 +215,25 @@ fn bad_courses_and_walks_fail_with_one_clear_line() {
         "--turn-accel = 11: must be a share of the range per second in (0, 10]",
     );
     fails(
+        &[&learn[..], &["--sidestep-ankle", "3", "--out", out]].concat(),
+        "--sidestep-ankle = 3: must be a share of the hip roll in [0, 2]",
+    );
+    fails(
+        &[
+            &learn[..],
+            &[
+                "--sidestep-ankle",
+                "0.5",
+                "--sideways",
+                "learned:nao",
+                "--out",
+                out,
+            ],
+        ]
+        .concat(),
+        "--sidestep-ankle shapes the sidestep term, which a learned sideways walk (--sideways) replaces",
+    );
+    fails(
         &[&learn[..], &["--combined", "4", "--out", out]].concat(),
         "--combined = 4: must be a sum of the command's shares of its ranges in (0, 3]",
     );

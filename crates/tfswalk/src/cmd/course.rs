@@ -183,6 +183,12 @@ pub struct LearnArgs {
     /// 1: the full turning command in a second)
     #[arg(long, value_name = "SHARE")]
     pub turn_accel: Option<f64>,
+    /// The share of the sidestep term's hip roll its ankle roll takes back (0 to 2; default 1:
+    /// the sole stays parallel to the torso; less tilts it with the leg): its candidates are
+    /// measured so, and it is written into the omni walk ("lateral_ankle"; docs/omni.md). Not
+    /// with --sideways, whose learned walk replaces the sidestep term
+    #[arg(long, value_name = "SHARE")]
+    pub sidestep_ankle: Option<f64>,
     /// The largest sum of a played command's shares of its ranges, |vx|/(forward or backward
     /// range) + |vy|/lateral + |wz|/turn (0 to 3; default none): a command beyond it is played
     /// scaled down to it. Written into the omni walk ("combined"; docs/omni.md)
@@ -225,6 +231,7 @@ pub fn run_omni(c: OmniCmd) -> Result<()> {
         sideways_accel: a.sideways_accel,
         backward_accel: a.backward_accel,
         turn_accel: a.turn_accel,
+        sidestep_ankle: a.sidestep_ankle,
         combined: a.combined,
         trials: a.trials,
         seconds: a.seconds,
