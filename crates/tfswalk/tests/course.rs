@@ -52,7 +52,7 @@ fn the_nao_omni_walk_plays_the_mixed_course_and_tracks_its_commands() {
     assert_eq!(steps.len(), 7);
     // Forward, then sideways left and right: each moves the way it is told (the right step,
     // 3 s after the left one at a quarter of the sideways range per second, by slowing the
-    // leftward step: since 2026-12-18 the Nao sidesteps at 0.32 m/s and accelerates so).
+    // leftward step: since 2026-12-18 the Nao sidesteps at 0.39 m/s and accelerates so).
     let achieved = |i: usize, k: usize| steps[i]["achieved"][k].as_f64().unwrap();
     assert!(achieved(0, 0) > 0.2, "{}", steps[0]);
     assert!(
