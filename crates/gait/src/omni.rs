@@ -271,9 +271,10 @@ impl OmniSettings {
             }
         }
         let ankle = self.lateral_ankle;
-        if !(ankle.is_finite() && (0.0..=2.0).contains(&ankle)) {
+        if !(ankle.is_finite() && (0.0..=crate::sidestep::MAX_ANKLE).contains(&ankle)) {
+            let max = crate::sidestep::MAX_ANKLE;
             return Err(format!(
-                "lateral_ankle = {ankle}: must be a number in [0, 2]"
+                "lateral_ankle = {ankle}: must be a number in [0, {max}]"
             ));
         }
         if let Some(k) = self.heading_gain

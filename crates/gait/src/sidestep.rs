@@ -71,6 +71,9 @@ pub const MAX_ROLL: f64 = 1.0;
 /// The largest sidestep hip yaw (rad).
 pub const MAX_YAW: f64 = 0.5;
 
+/// The largest share of the sidestep's hip roll its ankle roll takes back.
+pub const MAX_ANKLE: f64 = 2.0;
+
 /// What an optimization tunes with the pattern (`tune_sidestep`), in the search vector's order.
 pub const TUNED: [&str; 4] = ["roll", "phase", "ankle", "yaw"];
 
@@ -83,7 +86,7 @@ impl Sidestep {
         for (name, v, [lo, hi]) in [
             ("sidestep.roll", self.roll, [-MAX_ROLL, MAX_ROLL]),
             ("sidestep.phase", self.phase, [-0.5, 0.5]),
-            ("sidestep.ankle", self.ankle, [0.0, 2.0]),
+            ("sidestep.ankle", self.ankle, [0.0, MAX_ANKLE]),
             ("sidestep.yaw", self.yaw, [-MAX_YAW, MAX_YAW]),
         ] {
             if !(v.is_finite() && (lo..=hi).contains(&v)) {

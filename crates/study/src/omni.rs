@@ -16,6 +16,7 @@ use crate::protocol::ProtocolSpec;
 use crate::walks::{load_gait, load_robot};
 use anyhow::{Result, bail};
 use gait::omni::{Command, OmniFile, OmniSettings, OmniWalk, Range};
+use gait::sidestep::MAX_ANKLE;
 use serde::{Deserialize, Serialize};
 use sim::Evaluator;
 use sim::course::{GoTo, Step};
@@ -113,9 +114,9 @@ impl LearnConfig {
             );
         }
         if let Some(a) = self.sidestep_ankle
-            && !(a.is_finite() && (0.0..=2.0).contains(&a))
+            && !(a.is_finite() && (0.0..=MAX_ANKLE).contains(&a))
         {
-            bail!("--sidestep-ankle = {a}: must be a share of the hip roll in [0, 2]");
+            bail!("--sidestep-ankle = {a}: must be a share of the hip roll in [0, {MAX_ANKLE}]");
         }
         if self.sidestep_ankle.is_some() && self.sideways.is_some() {
             bail!(
@@ -697,6 +698,8 @@ impl Terms {
         };
         let or_one = |v: f64| if v > 0.0 { v } else { 1.0 };
         let learned_sideways = self.side.is_some_and(|t| t.term == "sideways");
+        // The sidestep term, when it was measured (a learned sideways walk replaces it).
+        let sidestep = self.side.filter(|t| t.term == "lateral");
         let lateral_share = self.accel.0.unwrap_or(if learned_sideways {
             SIDEWAYS_ACCEL
         } else {
@@ -714,10 +717,7 @@ impl Terms {
                 .back
                 .filter(|t| t.term == "backward")
                 .map_or(-self.zero, |t| t.value),
-            lateral_roll: self
-                .side
-                .filter(|t| t.term == "lateral")
-                .map_or(0.0, |t| t.value * t.achieved[1].signum()),
+            lateral_roll: sidestep.map_or(0.0, |t| t.value * t.achieved[1].signum()),
             turn_stride: turning.turn_stride,
             turn_yaw: turning.turn_yaw,
             turn_stride_zero: turning.turn_stride_zero,
@@ -745,12 +745,7 @@ impl Terms {
                 .map(|_| range.backward * self.accel.1),
             heading_gain: self.heading_gain,
             combined: self.combined,
-            // The sidestep term's; a learned sideways walk replaces it.
-            lateral_ankle: if self.side.is_some_and(|t| t.term == "lateral") {
-                self.lateral_ankle
-            } else {
-                1.0
-            },
+            lateral_ankle: sidestep.map_or(1.0, |_| self.lateral_ankle),
         }
     }
 }
