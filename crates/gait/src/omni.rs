@@ -55,9 +55,20 @@
 //!   share ([`OmniWalk::lateral_limit`]). Blending the two walks' parameters instead (one
 //!   pattern, one knee lift) fell far more: a first T1 walk stopping from its backward range in
 //!   15 and 18 of 20 trials in process, against 2 of 20 blending the targets.
+//! * **a learned fast walk** (`fast`, optional): a walk of its own that walks forward faster
+//!   than the straight walk (`tfswalk optimize ... --init` the straight walk). The straight
+//!   walk's speed is then `straight_speed` and the forward range the fast walk's; a forward
+//!   command above the straight walk's speed blends the targets, (1 − u)·(the terms above at
+//!   the straight walk's stride) + u·(the fast walk), u = (vx − straight_speed)/(forward −
+//!   straight_speed), at the blended period, the fast walk turning by the same differential
+//!   stride as the terms at speed. Below the straight walk's speed nothing changes: the fast
+//!   walk is not blended with stepping in place (the Nao's faster walk as the straight walk
+//!   itself, stepping in place under its own stride, fell in 12 of 20 trials of
+//!   `courses/sidestep.toml`, 2026-12-18).
 //!
-//! Every term is affine in c (vx piecewise, at 0), so the targets are continuous in c; at c = (forward, 0, 0)
-//! the walk is the straight walk, bit for bit. A [`Player`] plays a walk under changing commands:
+//! Every term is affine in c (vx piecewise, at 0 and at the straight walk's speed), so the
+//! targets are continuous in c; at c = (straight walk's speed, 0, 0) the walk is the straight
+//! walk, bit for bit. A [`Player`] plays a walk under changing commands:
 //! a new command is approached at step boundaries (every T/2), each component by at most its
 //! acceleration limit × T/2 per step (a walk with `combined` approaches the command scaled down
 //! so that its shares of the ranges sum to at most that, [`OmniSettings::combined_limit`]); the
@@ -124,7 +135,8 @@ impl Command {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Range {
-    /// Forward speed at stride 1 (m/s, > 0): the straight walk's own speed.
+    /// The fastest forward command (m/s, > 0): the straight walk's own speed at stride 1, or
+    /// with a learned fast walk (`OmniSettings::straight_speed`), the fast walk's.
     pub forward: f64,
     /// Backward speed at the backward stride (m/s, ≥ 0; 0: the walk does not walk backwards).
     pub backward: f64,
@@ -146,6 +158,11 @@ pub struct OmniSettings {
     /// The stride at the fastest backward command (vx = −range.backward), negated: b (s_x = −b
     /// there; b may be negative when stepping in place already walks backwards).
     pub backward_stride: f64,
+    /// With a learned fast walk: the straight walk's own forward speed (m/s, in (0,
+    /// range.forward)), from which forward commands blend to the fast walk at range.forward
+    /// (None: no fast walk, range.forward is the straight walk's speed).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub straight_speed: Option<f64>,
     /// Hip roll of the sidestep at s_y = 1 (rad).
     pub lateral_roll: f64,
     /// The share of the sidestep's hip roll that its ankle roll takes back (in [0, 2]; default
@@ -270,6 +287,14 @@ impl OmniSettings {
                 return Err(format!("{name} = {v}: must be a number in [-{max}, {max}]"));
             }
         }
+        if let Some(v) = self.straight_speed
+            && !(v.is_finite() && v > 0.0 && v < r.forward)
+        {
+            return Err(format!(
+                "straight_speed = {v}: must be a speed in (0, {}) m/s (below range.forward, the fast walk's)",
+                r.forward
+            ));
+        }
         let ankle = self.lateral_ankle;
         if !(ankle.is_finite() && (0.0..=crate::sidestep::MAX_ANKLE).contains(&ankle)) {
             let max = crate::sidestep::MAX_ANKLE;
@@ -351,7 +376,8 @@ impl OmniSettings {
         let per = |v: f64, range: f64| if range > 0.0 { v / range } else { 0.0 };
         let sw = per(c.wz, r.turn);
         let z = self.stepping_stride(sw);
-        let sx = if c.vx == r.forward {
+        let straight = self.straight();
+        let sx = if c.vx == straight || (c.vx > straight && self.straight_speed.is_some()) {
             1.0
         } else if c.vx >= 0.0 {
             z + (1.0 - z) * self.forward_fraction(c.vx)
@@ -381,11 +407,12 @@ impl OmniSettings {
     /// The share of the in-place terms' ranges (turning, sidestep) played at forward speed `vx`:
     /// 1, or for a walk with `turn_stride_fast` max(1 − u, TURN_AT_SPEED).
     fn in_place_share(&self, vx: f64) -> f64 {
-        let r = &self.range;
-        if self.turn_stride_fast.is_none() || vx <= 0.0 || r.forward <= 0.0 {
+        if self.turn_stride_fast.is_none() || vx <= 0.0 || self.range.forward <= 0.0 {
             return 1.0;
         }
-        let u = self.forward_fraction(vx.min(r.forward)).clamp(0.0, 1.0);
+        let u = self
+            .forward_fraction(vx.min(self.straight()))
+            .clamp(0.0, 1.0);
         (1.0 - u).max(TURN_AT_SPEED)
     }
 
@@ -409,11 +436,26 @@ impl OmniSettings {
     }
 
     /// The fraction u of the way from stepping in place (u = 0) to the straight walk's stride
-    /// (u = 1) that walks forward at `vx` (0 ≤ vx ≤ range.forward): vx/forward, or, with
+    /// (u = 1) that walks forward at `vx` (0 ≤ vx ≤ [`Self::straight`]): vx/straight, or, with
     /// `forward_speeds`, the piecewise-linear inverse of the speeds measured at u = 0, ¼, ½, ¾, 1
     /// (made strictly increasing, so the stride is continuous in vx).
     pub fn forward_fraction(&self, vx: f64) -> f64 {
-        fraction(vx, self.range.forward, self.forward_speeds)
+        fraction(vx, self.straight(), self.forward_speeds)
+    }
+
+    /// The straight walk's own forward speed (m/s): `straight_speed`, or without a fast walk
+    /// the forward range.
+    pub fn straight(&self) -> f64 {
+        self.straight_speed.unwrap_or(self.range.forward)
+    }
+
+    /// The share of a learned fast walk (0 at the straight walk's speed and below, 1 at the
+    /// forward range) that walks forward at `vx`; 0 without `straight_speed`.
+    pub fn fast_fraction(&self, vx: f64) -> f64 {
+        match self.straight_speed {
+            Some(v) if vx > v => ((vx - v) / (self.range.forward - v)).clamp(0.0, 1.0),
+            _ => 0.0,
+        }
     }
 
     /// The share of a learned backward walk (0 stepping in place, 1 the whole walk) that walks
@@ -452,8 +494,8 @@ fn fraction(v: f64, full: f64, speeds: Option<[f64; 3]>) -> f64 {
 pub const SLOWING_SHARE: f64 = 0.1;
 
 /// An omni walk's scales of a command ([`OmniWalk::scales`]): stride s_x, sidestep s_y,
-/// turning s_w and the learned backward walk's share s_b.
-pub type Scales = [f64; 4];
+/// turning s_w, the learned backward walk's share s_b and the learned fast walk's s_f.
+pub type Scales = [f64; 5];
 
 /// A walk that turns at speed by its own differential stride turns and sidesteps at its full
 /// forward command at most this share of its turning and sidestep ranges (see
@@ -490,6 +532,10 @@ pub struct OmniWalk {
     /// A learned walk that walks backwards at `settings.range.backward` (None: the backward
     /// stride, `backward_stride`, walks backwards); see the module's documentation.
     pub backward: Option<Gait>,
+    /// A learned walk that walks forward at `settings.range.forward`, faster than the straight
+    /// walk (at `settings.straight_speed`; None, or without that speed: the straight walk is
+    /// the fastest); see the module's documentation.
+    pub fast: Option<Gait>,
 }
 
 impl Gait {
@@ -514,7 +560,8 @@ impl OmniWalk {
     }
 
     /// The scales of command `c`: the settings' (stride s_x, sidestep s_y, turning s_w;
-    /// [`OmniSettings::scales`]) and the backward walk's share s_b, 0 but for a backward
+    /// [`OmniSettings::scales`]), the fast walk's share s_f ([`OmniSettings::fast_fraction`],
+    /// 0 without a fast walk) and the backward walk's share s_b, 0 but for a backward
     /// command with a backward walk, whose share is [`OmniSettings::backward_fraction`]`(|vx|)`
     /// and whose s_x the stride that steps in place (the straight walk's terms then step in
     /// place beneath it); with a sideways walk s_y is its share,
@@ -533,28 +580,42 @@ impl OmniWalk {
         if self.sideways.is_some() && c.vy != 0.0 && set.range.lateral > 0.0 {
             sy = set.sideways_fraction(c.vy.abs()).copysign(c.vy);
         }
-        [sx, sy, sw, sb]
+        let sf = if self.fast.is_some() {
+            set.fast_fraction(c.vx)
+        } else {
+            0.0
+        };
+        [sx, sy, sw, sb, sf]
     }
 
-    /// The shares of the learned walks (sideways, backward) blended in under scales `s`, their
-    /// sum at most 1.
-    fn shares(&self, s: Scales) -> (f64, f64) {
-        let side = if self.sideways.is_some() {
-            s[1].abs().min(1.0)
-        } else {
-            0.0
+    /// The shares of the learned walks (sideways, backward, fast) blended in under scales `s`,
+    /// their sum at most 1.
+    fn shares(&self, s: Scales) -> [f64; 3] {
+        let share = |walk: &Option<Gait>, v: f64| {
+            if walk.is_some() {
+                v.clamp(0.0, 1.0)
+            } else {
+                0.0
+            }
         };
-        let back = if self.backward.is_some() {
-            s[3].clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        let sum = side + back;
-        if sum > 1.0 {
-            (side / sum, back / sum)
-        } else {
-            (side, back)
-        }
+        let u = [
+            share(&self.sideways, s[1].abs()),
+            share(&self.backward, s[3]),
+            share(&self.fast, s[4]),
+        ];
+        let sum: f64 = u.iter().sum();
+        if sum > 1.0 { u.map(|v| v / sum) } else { u }
+    }
+
+    /// The learned walks with their shares under scales `s` and whether each plays mirrored
+    /// (the sideways walk stepping right).
+    fn learned(&self, s: Scales) -> [(Option<Gait>, f64, bool); 3] {
+        let [us, ub, uf] = self.shares(s);
+        [
+            (self.sideways, us, s[1] < 0.0),
+            (self.backward, ub, false),
+            (self.fast, uf, false),
+        ]
     }
 
     /// How far scales `s` are from stepping in place (0) to a full command's (1): the stride's
@@ -564,7 +625,7 @@ impl OmniWalk {
     /// `courses/mixed.toml` in process lowering its legs while it still turned, in 1 of 20
     /// slowing the turn first.)
     pub fn moving_share(&self, s: Scales) -> f64 {
-        let (_, back) = self.shares(s);
+        let [_, back, fast] = self.shares(s);
         let turning = if self.settings.turn_yaw != 0.0 {
             s[2].abs()
         } else {
@@ -574,6 +635,7 @@ impl OmniWalk {
             .speed_share(s[0], s[2])
             .max(s[1].abs())
             .max(back)
+            .max(fast)
             .max(turning)
     }
 
@@ -582,8 +644,8 @@ impl OmniWalk {
     /// clamp(−gain·error, ±[`crate::steer::MAX_STEER`]), as it was learned with
     /// ([`Gait::steer`]).
     pub fn targets_held(&self, t: f64, s: Scales, amp: f64, error: f64) -> JointTargets {
-        let (us, ub) = self.shares(s);
-        if us == 0.0 && ub == 0.0 {
+        let [us, ub, uf] = self.shares(s);
+        if us == 0.0 && ub == 0.0 && uf == 0.0 {
             let (mut cmd, yaw) = self.terms(t, [s[0], s[1], s[2]], amp);
             self.turn(t, yaw, &mut cmd);
             return cmd;
@@ -599,10 +661,11 @@ impl OmniWalk {
         let (mut out, yaw) = self.terms(t, [sx, sy, s[2]], amp);
         self.turn(t, yaw, &mut out);
         for a in out.iter_mut() {
-            *a *= 1.0 - us - ub;
+            *a *= 1.0 - us - ub - uf;
         }
-        let learned = [(self.sideways, us, s[1] < 0.0), (self.backward, ub, false)];
-        for (walk, u, mirror) in learned {
+        // The fast walk turns by the straight walk's differential stride at speed.
+        let (kw, _) = self.differential(s[0], s[2]);
+        for (k, (walk, u, mirror)) in self.learned(s).into_iter().enumerate() {
             let Some(mut walk) = walk.filter(|_| u > 0.0) else {
                 continue;
             };
@@ -610,6 +673,10 @@ impl OmniWalk {
                 walk.sidestep = walk.sidestep.map(|st| st.mirrored());
             }
             let mut other = walk.targets_scaled(t / self.gait.period() * walk.period(), amp);
+            // The fast walk, last of `learned`.
+            if k == 2 && kw != 0.0 {
+                walk.stride(&mut other, 1.0 + kw, 1.0 - kw);
+            }
             if let Some(hold) = walk.heading {
                 let steer = (-hold.gain * error).clamp(-MAX_STEER, MAX_STEER);
                 if steer != 0.0 {
@@ -642,19 +709,15 @@ impl OmniWalk {
         if vx <= 0.0 || set.range.forward <= 0.0 {
             return set.range.lateral;
         }
-        below(
-            set.forward_fraction(vx.min(set.range.forward))
-                .clamp(0.0, 1.0),
-        )
+        below(set.forward_fraction(vx.min(set.straight())).clamp(0.0, 1.0))
     }
 
     /// The period (s) the pattern plays at under scales `s`: the straight walk's, blended
     /// towards each learned walk's by its share.
     pub fn period(&self, s: Scales) -> f64 {
         let t = self.gait.period();
-        let (us, ub) = self.shares(s);
         let mut p = t;
-        for (walk, u) in [(self.sideways, us), (self.backward, ub)] {
+        for (walk, u, _) in self.learned(s) {
             if let Some(w) = walk.filter(|_| u > 0.0) {
                 p += u * (w.period() - t);
             }
@@ -668,15 +731,8 @@ impl OmniWalk {
         let g = &self.gait;
         let mut cmd = g.targets_scaled(t, amp);
         let [sx, sy, sw] = s;
-        // Turning blends from its in-place terms to its at-speed one (when the walk has one).
         let set = &self.settings;
-        let (kw, yaw_share) = match set.turn_stride_fast {
-            Some(fast) => {
-                let u = set.speed_share(sx, sw);
-                (sw * (set.turn_stride * (1.0 - u) + fast * u), 1.0 - u)
-            }
-            None => (set.turn_stride * sw, 1.0),
-        };
+        let (kw, yaw_share) = self.differential(sx, sw);
         if (sx + kw, sx - kw) != (1.0, 1.0) {
             g.stride(&mut cmd, sx + kw, sx - kw);
         }
@@ -694,6 +750,20 @@ impl OmniWalk {
             step.apply(g, t, amp * sy, &mut cmd);
         }
         (cmd, amp * sw * yaw_share * set.turn_yaw)
+    }
+
+    /// Turning at stride `sx` and turning scale `sw`: the differential stride k_w and the share
+    /// of the hip yaw amplitude played, blended from the in-place terms to the at-speed one
+    /// (when the walk has one) with the stride's share of the way to the straight walk's.
+    fn differential(&self, sx: f64, sw: f64) -> (f64, f64) {
+        let set = &self.settings;
+        match set.turn_stride_fast {
+            Some(fast) => {
+                let u = set.speed_share(sx, sw);
+                (sw * (set.turn_stride * (1.0 - u) + fast * u), 1.0 - u)
+            }
+            None => (set.turn_stride * sw, 1.0),
+        }
     }
 
     /// Turning by hip yaw at amplitude `yaw` (rad): each hip yaw follows its leg's swing profile
@@ -769,7 +839,7 @@ impl Player {
     /// a turning command, or standing, lets go.
     pub fn heard_heading(&mut self, yaw: f64) {
         let set = &self.walk.settings;
-        let learned_hold = [self.walk.sideways, self.walk.backward]
+        let learned_hold = [self.walk.sideways, self.walk.backward, self.walk.fast]
             .iter()
             .flatten()
             .any(|w| w.heading.is_some());
@@ -918,9 +988,11 @@ mod tests {
                 heading_gain: None,
                 combined: None,
                 lateral_ankle: 1.0,
+                straight_speed: None,
             },
             sideways: None,
             backward: None,
+            fast: None,
         }
     }
 
@@ -936,7 +1008,7 @@ mod tests {
         for k in 0..200 {
             let t = k as f64 * 0.037;
             assert_eq!(
-                w.targets(t, [s[0], s[1], s[2], 0.0], 1.0),
+                w.targets(t, [s[0], s[1], s[2], 0.0, 0.0], 1.0),
                 w.gait.targets_scaled(t, 1.0)
             );
         }
@@ -1006,25 +1078,25 @@ mod tests {
         let t = 2.0 + 0.3 * w.gait.period();
         let ts = t / w.gait.period() * side.period();
         assert_eq!(
-            w.targets(t, [0.0, 1.0, 0.0, 0.0], 1.0),
+            w.targets(t, [0.0, 1.0, 0.0, 0.0, 0.0], 1.0),
             side.targets_scaled(ts, 1.0)
         );
         let mut right = side;
         right.sidestep = side.sidestep.map(|s| s.mirrored());
         assert_eq!(
-            w.targets(t, [0.0, -1.0, 0.0, 0.0], 1.0),
+            w.targets(t, [0.0, -1.0, 0.0, 0.0, 0.0], 1.0),
             right.targets_scaled(ts, 1.0)
         );
         // Halfway, halfway between; the period blends alike.
         let (a, b) = (
-            w.targets(t, [0.0, 0.0, 0.0, 0.0], 1.0),
-            w.targets(t, [0.0, 0.5, 0.0, 0.0], 1.0),
+            w.targets(t, [0.0, 0.0, 0.0, 0.0, 0.0], 1.0),
+            w.targets(t, [0.0, 0.5, 0.0, 0.0, 0.0], 1.0),
         );
         let full = side.targets_scaled(ts, 1.0);
         for j in 0..a.len() {
             assert!((b[j] - 0.5 * (a[j] + full[j])).abs() < 1e-12, "joint {j}");
         }
-        assert!((w.period([0.0, 0.5, 0.0, 0.0]) - 0.9 * w.gait.period()).abs() < 1e-12);
+        assert!((w.period([0.0, 0.5, 0.0, 0.0, 0.0]) - 0.9 * w.gait.period()).abs() < 1e-12);
         // It sidesteps only below half of the way to the forward range.
         let set = w.settings;
         assert_eq!(w.lateral_limit(0.0), set.range.lateral);
@@ -1034,8 +1106,8 @@ mod tests {
         assert_eq!(walk().lateral_limit(0.2), set.lateral_limit(0.2));
         // Without a sideways command the walk is as without a sideways walk.
         assert_eq!(
-            w.targets(t, [0.4, 0.0, 0.2, 0.0], 1.0),
-            walk().targets(t, [0.4, 0.0, 0.2, 0.0], 1.0)
+            w.targets(t, [0.4, 0.0, 0.2, 0.0, 0.0], 1.0),
+            walk().targets(t, [0.4, 0.0, 0.2, 0.0, 0.0], 1.0)
         );
     }
 
@@ -1051,6 +1123,7 @@ mod tests {
             omni: walk().settings,
             sideways: Some(side.clone()),
             backward: None,
+            fast: None,
             description: None,
             provenance: None,
         };
@@ -1108,7 +1181,7 @@ mod tests {
         let c = p.targets(7.0);
         let full = p
             .walk()
-            .targets(7.0, [s.scales(forward)[0], 0.0, -HOLD_SHARE, 0.0], 1.0);
+            .targets(7.0, [s.scales(forward)[0], 0.0, -HOLD_SHARE, 0.0, 0.0], 1.0);
         assert!((c[ly] - full[ly]).abs() < 1e-9, "{} vs {}", c[ly], full[ly]);
         // Told to turn, it lets go (the turn is the command's alone), and holds anew after.
         p.command(Command { wz: 0.2, ..forward }).unwrap();
@@ -1167,7 +1240,10 @@ mod tests {
         let c = |vx: f64, vy: f64| Command { vx, vy, wz: 0.0 };
         // A backward command's s_b is the backward walk's share, its stride the one that steps
         // in place; forward ones are as without it (s_b 0).
-        assert_eq!(w.scales(c(-set.range.backward, 0.0)), [0.0, 0.0, 0.0, 1.0]);
+        assert_eq!(
+            w.scales(c(-set.range.backward, 0.0)),
+            [0.0, 0.0, 0.0, 1.0, 0.0]
+        );
         assert_eq!(w.scales(c(-0.5 * set.range.backward, 0.0))[3], 0.5);
         assert_eq!(w.scales(c(0.2, 0.0)), walk().scales(c(0.2, 0.0)));
         assert_eq!(w.scales(c(0.2, 0.0))[3], 0.0);
@@ -1186,12 +1262,12 @@ mod tests {
         let t = 2.0 + 0.3 * w.gait.period();
         let tb = t / w.gait.period() * back.period();
         assert_eq!(
-            w.targets(t, [0.0, 0.0, 0.0, 1.0], 1.0),
+            w.targets(t, [0.0, 0.0, 0.0, 1.0, 0.0], 1.0),
             back.targets_scaled(tb, 1.0)
         );
         // Halfway, halfway between stepping in place and it; the period blends alike.
-        let still = walk().targets(t, [set.stride_zero, 0.0, 0.0, 0.0], 1.0);
-        let half = w.targets(t, [0.0, 0.0, 0.0, 0.5], 1.0);
+        let still = walk().targets(t, [set.stride_zero, 0.0, 0.0, 0.0, 0.0], 1.0);
+        let half = w.targets(t, [0.0, 0.0, 0.0, 0.5, 0.0], 1.0);
         let full = back.targets_scaled(tb, 1.0);
         for j in 0..half.len() {
             assert!(
@@ -1199,7 +1275,7 @@ mod tests {
                 "joint {j}"
             );
         }
-        assert!((w.period([0.0, 0.0, 0.0, 0.5]) - 1.1 * w.gait.period()).abs() < 1e-12);
+        assert!((w.period([0.0, 0.0, 0.0, 0.5, 0.0]) - 1.1 * w.gait.period()).abs() < 1e-12);
         // It sidesteps only below half of the way to the backward range, and the shares of a
         // sideways and a backward walk together never exceed the whole.
         assert_eq!(w.lateral_limit(-0.5 * set.range.backward), 0.0);
@@ -1207,10 +1283,10 @@ mod tests {
         assert!((quarter - 0.5 * set.range.lateral).abs() < 1e-12);
         let mut both = w;
         both.sideways = with_sideways().sideways;
-        let (us, ub) = both.shares([0.0, 0.6, 0.0, 0.8]);
+        let [us, ub, _] = both.shares([0.0, 0.6, 0.0, 0.8, 0.0]);
         assert!((us + ub - 1.0).abs() < 1e-12 && us < 0.6 && ub < 0.8);
         // Stopping from backwards keeps the legs swinging while the backward walk's share falls.
-        assert_eq!(w.moving_share([0.0, 0.0, 0.0, 0.4]), 0.4);
+        assert_eq!(w.moving_share([0.0, 0.0, 0.0, 0.4, 0.0]), 0.4);
         let mut p = Player::new(w);
         p.command(c(-set.range.backward, 0.0)).unwrap();
         let mut k = 0;
@@ -1246,6 +1322,120 @@ mod tests {
         assert_eq!((p.active(), p.amplitude()), (Command::STOP, 0.0));
     }
 
+    /// `walk()` with a fast walk (a longer swing at a shorter period) at 0.4 m/s above its
+    /// straight walk's 0.3.
+    fn with_fast() -> OmniWalk {
+        let mut fast = preset("paper:robonova-cm-pso").unwrap();
+        fast.params.set(Param::A, fast.params.get(Param::A) * 1.2);
+        fast.params.set(Param::T, fast.params.get(Param::T) * 0.9);
+        let mut w = walk();
+        w.settings.range.forward = 0.4;
+        w.settings.straight_speed = Some(0.3);
+        w.fast = Some(fast.gait());
+        w
+    }
+
+    #[test]
+    fn a_fast_walk_blends_in_above_the_straight_walks_speed_only() {
+        let w = with_fast();
+        let fast = w.fast.unwrap();
+        let c = |vx: f64, wz: f64| Command { vx, vy: 0.0, wz };
+        let at = |w: &OmniWalk, t: f64, c: Command| w.targets(t, w.scales(c), 1.0);
+        for t in [0.0, 0.123, 0.77, 2.5] {
+            // At and below the straight walk's speed: the walk without the fast one, bit for bit.
+            for vx in [0.3, 0.2, 0.05, 0.0, -0.1] {
+                assert_eq!(at(&w, t, c(vx, 0.3)), at(&walk(), t, c(vx, 0.3)));
+            }
+            assert_eq!(at(&w, t, c(0.3, 0.0)), walk().gait.targets_scaled(t, 1.0));
+            // At the forward range: the fast walk at the same phase.
+            let phase = t / w.gait.period() * fast.period();
+            assert_eq!(at(&w, t, c(0.4, 0.0)), fast.targets_scaled(phase, 1.0));
+            // Continuous in vx at the straight walk's speed.
+            let (a, b) = (at(&w, t, c(0.3, 0.0)), at(&w, t, c(0.3 + 1e-7, 0.0)));
+            for (x, y) in a.iter().zip(b) {
+                assert!((x - y).abs() < 1e-5, "{a:?} {b:?}");
+            }
+        }
+        assert!((w.scales(c(0.35, 0.0))[4] - 0.5).abs() < 1e-12);
+        assert_eq!(w.scales(c(0.4, 0.0))[0], 1.0);
+        let half = w.period(w.scales(c(0.35, 0.0)));
+        assert!((half - 0.5 * (w.gait.period() + fast.period())).abs() < 1e-12);
+        assert_eq!(w.moving_share(w.scales(c(0.4, 0.0))), 1.0);
+    }
+
+    #[test]
+    fn a_fast_walk_turns_by_the_differential_stride_at_speed() {
+        let mut w = with_fast();
+        w.settings.turn_stride_fast = Some(0.4);
+        let fast = w.fast.unwrap();
+        let t = 0.6;
+        let s = w.scales(Command {
+            vx: 0.4,
+            vy: 0.0,
+            wz: 0.2,
+        });
+        let mut want = fast.targets_scaled(t / w.gait.period() * fast.period(), 1.0);
+        let kw = 0.4 * 0.2 / 0.8;
+        fast.stride(&mut want, 1.0 + kw, 1.0 - kw);
+        assert_eq!(w.targets(t, s, 1.0), want);
+        // A player reaches the forward range and plays the fast walk whole.
+        let mut p = Player::new(w);
+        p.command(Command {
+            vx: 0.4,
+            vy: 0.0,
+            wz: 0.0,
+        })
+        .unwrap();
+        for k in 0..3000 {
+            p.targets(k as f64 * 0.01);
+        }
+        assert_eq!(p.active().vx, 0.4);
+        let played = p.targets(30.0);
+        assert_eq!(
+            played,
+            w.targets(30.0 + p.offset, w.scales(p.active()), 1.0)
+        );
+    }
+
+    #[test]
+    fn a_fast_walk_and_its_speed_come_together_in_a_file() {
+        let w = with_fast();
+        let mut fast = preset("paper:robonova-cm-pso").unwrap();
+        fast.params.set(Param::T, fast.params.get(Param::T) * 0.9);
+        let file = OmniFile {
+            walk: preset("paper:robonova-cm-pso").unwrap(),
+            omni: w.settings,
+            sideways: None,
+            backward: None,
+            fast: Some(fast.clone()),
+            description: None,
+            provenance: None,
+        };
+        let text = file.to_json().to_string();
+        let read = OmniFile::from_json(&text).unwrap();
+        assert_eq!(read, file);
+        assert_eq!(read.omni_walk().fast, Some(fast.gait()));
+        let mut no_speed = file.clone();
+        no_speed.omni.straight_speed = None;
+        let err = OmniFile::from_json(&no_speed.to_json().to_string()).unwrap_err();
+        assert!(
+            err.starts_with("field 'fast': a fast walk needs omni.straight_speed"),
+            "{err}"
+        );
+        let no_walk = OmniFile { fast: None, ..file };
+        let err = OmniFile::from_json(&no_walk.to_json().to_string()).unwrap_err();
+        assert!(
+            err.starts_with("omni.straight_speed = 0.3: only a walk with a fast walk"),
+            "{err}"
+        );
+        let mut set = w.settings;
+        set.straight_speed = Some(0.4);
+        assert_eq!(
+            set.check().unwrap_err(),
+            "straight_speed = 0.4: must be a speed in (0, 0.4) m/s (below range.forward, the fast walk's)"
+        );
+    }
+
     #[test]
     fn an_omni_file_carries_its_backward_walk() {
         let mut back = preset("paper:robonova-cm-pso").unwrap();
@@ -1257,6 +1447,7 @@ mod tests {
             omni: walk().settings,
             sideways: None,
             backward: Some(back.clone()),
+            fast: None,
             description: None,
             provenance: None,
         };
@@ -1332,7 +1523,7 @@ mod tests {
         let w = walk();
         let oh = w.gait.params.get(Param::Oh);
         let t = 2.0 + 0.25 * w.gait.period();
-        let turn = w.targets(t, [0.0, 0.0, 1.0, 0.0], 1.0);
+        let turn = w.targets(t, [0.0, 0.0, 1.0, 0.0, 0.0], 1.0);
         let straight = w.gait.targets_scaled(t, 1.0);
         // Left swing × 0.5, right × −0.5.
         assert!(((turn[0] - oh) - 0.5 * (straight[0] - oh)).abs() < 1e-12);
@@ -1342,8 +1533,8 @@ mod tests {
             let sum = |c: &JointTargets| c[o] + c[o + 1] + c[o + 2];
             assert!((sum(&turn) - sum(&straight)).abs() < 1e-12);
         }
-        let side = w.targets(t, [0.0, 1.0, 0.0, 0.0], 1.0);
-        let none = w.targets(t, [0.0, 0.0, 0.0, 0.0], 1.0);
+        let side = w.targets(t, [0.0, 1.0, 0.0, 0.0, 0.0], 1.0);
+        let none = w.targets(t, [0.0, 0.0, 0.0, 0.0, 0.0], 1.0);
         for o in [0, 6] {
             let d = side[o + 3] - none[o + 3];
             assert!((0.0..=0.1 + 1e-12).contains(&d));
@@ -1355,11 +1546,11 @@ mod tests {
     fn the_sidestep_s_ankle_takes_back_its_share_of_the_hip_roll_within_range() {
         let mut w = walk();
         w.settings.lateral_ankle = 0.25;
-        let none = |w: &OmniWalk, t| w.targets(t, [0.0, 0.0, 0.0, 0.0], 1.0);
+        let none = |w: &OmniWalk, t| w.targets(t, [0.0, 0.0, 0.0, 0.0, 0.0], 1.0);
         let mut moved = false;
         for k in 0..50 {
             let t = 2.0 + k as f64 * w.gait.period() / 50.0;
-            let (side, still) = (w.targets(t, [0.0, 1.0, 0.0, 0.0], 1.0), none(&w, t));
+            let (side, still) = (w.targets(t, [0.0, 1.0, 0.0, 0.0, 0.0], 1.0), none(&w, t));
             for o in [0, 6] {
                 let d = side[o + 3] - still[o + 3];
                 moved |= d > 0.01;
@@ -1388,10 +1579,10 @@ mod tests {
             GaitJoint::LeftHipYaw.index(),
             GaitJoint::RightHipYaw.index(),
         );
-        let none = |t: f64| w.targets(t, [0.0, 0.0, 0.0, 0.0], 1.0);
+        let none = |t: f64| w.targets(t, [0.0, 0.0, 0.0, 0.0, 0.0], 1.0);
         for k in 0..100 {
             let t = 2.0 + k as f64 * period / 100.0;
-            let turn = w.targets(t, [0.0, 0.0, 1.0, 0.0], 1.0);
+            let turn = w.targets(t, [0.0, 0.0, 1.0, 0.0, 0.0], 1.0);
             // The straight walk holds the yaws at 0; turning, the right is the left negated.
             assert_eq!((none(t)[ly], none(t)[ry]), (0.0, 0.0));
             assert!((turn[ly] + turn[ry]).abs() < 1e-12);
@@ -1404,7 +1595,7 @@ mod tests {
         // The left toes turn from −a to +a while its knee lifts (the leg swings), and back while
         // it stands: counter-clockwise for s_w > 0.
         let lift = 2.0 * period + tau * period;
-        let at = |t: f64, sw: f64| w.targets(t, [0.0, 0.0, sw, 0.0], 1.0)[ly];
+        let at = |t: f64, sw: f64| w.targets(t, [0.0, 0.0, sw, 0.0, 0.0], 1.0)[ly];
         assert!((at(lift, 1.0) + 0.2).abs() < 1e-9);
         assert!((at(lift + period / 2.0, 1.0) - 0.2).abs() < 1e-9);
         assert!((at(lift + period / 2.0, -0.5) + 0.1).abs() < 1e-9);
@@ -1426,20 +1617,20 @@ mod tests {
         let t = 2.0 + 0.3 * w.gait.period();
         let straight = w.gait.targets_scaled(t, 1.0);
         // At the straight walk's stride: no yaw, the legs' swings × (1 ± 0.3·s_w).
-        let fast = w.targets(t, [1.0, 0.0, 0.5, 0.0], 1.0);
+        let fast = w.targets(t, [1.0, 0.0, 0.5, 0.0, 0.0], 1.0);
         assert_eq!(fast[ly], 0.0);
         assert!(((fast[0] - oh) - 1.15 * (straight[0] - oh)).abs() < 1e-12);
         assert!(((fast[6] - oh) - 0.85 * (straight[6] - oh)).abs() < 1e-12);
         // Stepping in place while turning (stride 0.5 at s_w = 1): the yaw whole, k_w = 0.5.
-        let still = w.targets(t, [0.5, 0.0, 1.0, 0.0], 1.0);
+        let still = w.targets(t, [0.5, 0.0, 1.0, 0.0, 0.0], 1.0);
         let in_place = {
             let mut v = w;
             v.settings.turn_stride_fast = None;
-            v.targets(t, [0.5, 0.0, 1.0, 0.0], 1.0)
+            v.targets(t, [0.5, 0.0, 1.0, 0.0, 0.0], 1.0)
         };
         assert_eq!(still, in_place);
         // Halfway: half the yaw.
-        let half = w.targets(t, [0.75, 0.0, 1.0, 0.0], 1.0);
+        let half = w.targets(t, [0.75, 0.0, 1.0, 0.0, 0.0], 1.0);
         assert!((half[ly] - 0.5 * still[ly]).abs() < 1e-12);
     }
 
@@ -1784,6 +1975,10 @@ pub struct OmniFile {
     /// A learned walk that walks backwards at the backward range (`"backward"`: a preset name or
     /// a gait file's object); absent: the backward stride walks backwards.
     pub backward: Option<crate::GaitFile>,
+    /// A learned walk that walks forward at the forward range, faster than the straight walk
+    /// (`"fast"`: a preset name or a gait file's object; it needs `omni.straight_speed`);
+    /// absent: the straight walk is the fastest.
+    pub fast: Option<crate::GaitFile>,
     /// Free text.
     pub description: Option<String>,
     /// Where it came from, free-form JSON.
@@ -1799,6 +1994,8 @@ struct OmniWire {
     sideways: Option<serde_json::Value>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     backward: Option<serde_json::Value>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    fast: Option<serde_json::Value>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     description: Option<String>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -1824,22 +2021,34 @@ impl OmniFile {
             }
         })?;
         let walk = walk_of("walk", &wire.walk)?;
-        let sideways = wire
-            .sideways
-            .as_ref()
-            .map(|v| walk_of("sideways", v))
-            .transpose()?;
-        let backward = wire
-            .backward
-            .as_ref()
-            .map(|v| walk_of("backward", v))
-            .transpose()?;
+        let learned = |field: &str, v: &Option<serde_json::Value>| {
+            v.as_ref().map(|v| walk_of(field, v)).transpose()
+        };
+        let sideways = learned("sideways", &wire.sideways)?;
+        let backward = learned("backward", &wire.backward)?;
+        let fast = learned("fast", &wire.fast)?;
         wire.omni.check().map_err(|e| format!("omni.{e}"))?;
+        match (&fast, wire.omni.straight_speed) {
+            (Some(_), None) => {
+                return Err(
+                    "field 'fast': a fast walk needs omni.straight_speed, the straight \
+                     walk's own speed, from which it blends in"
+                        .into(),
+                );
+            }
+            (None, Some(v)) => {
+                return Err(format!(
+                    "omni.straight_speed = {v}: only a walk with a fast walk (field 'fast') has one"
+                ));
+            }
+            _ => {}
+        }
         Ok(OmniFile {
             walk,
             omni: wire.omni,
             sideways,
             backward,
+            fast,
             description: wire.description,
             provenance: wire.provenance,
         })
@@ -1852,6 +2061,7 @@ impl OmniFile {
             omni: self.omni,
             sideways: self.sideways.as_ref().map(|w| w.to_json()),
             backward: self.backward.as_ref().map(|w| w.to_json()),
+            fast: self.fast.as_ref().map(|w| w.to_json()),
             description: self.description.clone(),
             provenance: self.provenance.clone(),
         })
@@ -1865,6 +2075,7 @@ impl OmniFile {
             settings: self.omni,
             sideways: self.sideways.as_ref().map(|w| w.gait()),
             backward: self.backward.as_ref().map(|w| w.gait()),
+            fast: self.fast.as_ref().map(|w| w.gait()),
         }
     }
 }

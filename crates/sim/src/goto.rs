@@ -311,6 +311,7 @@ pub(crate) mod tests {
             heading_gain: None,
             combined: None,
             lateral_ankle: 1.0,
+            straight_speed: None,
         }
     }
 

@@ -4,7 +4,7 @@
 //! a few candidate values, each held as a full command for a few seconds in several noisy trials;
 //! the largest value whose trials all stay up gives the term, and the speed measured at it
 //! becomes the walk's range (what the full command achieves). The straight walk's own speed is
-//! the forward range.
+//! the forward range, or with a learned fast walk (`--fast`) the fast walk's, measured whole.
 //!
 //! Each candidate measured is appended to a progress journal ([`Journal`]: the configuration on
 //! its first line, then one candidate a line), so an interrupted run resumes: the candidates the
@@ -40,6 +40,11 @@ pub struct LearnConfig {
     /// backward command blends to it instead of the backward stride's candidates.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub backward: Option<String>,
+    /// A learned walk that walks forward faster than the straight walk (preset or gait file;
+    /// `--fast`): forward commands above the straight walk's speed blend to it, the forward
+    /// range becoming its speed ([`OmniSettings::straight_speed`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fast: Option<String>,
     /// Heading hold while not turning (`--heading-gain`, rad/s per rad; None: none), measured
     /// with and written into the omni walk ([`OmniSettings::heading_gain`]).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -139,6 +144,7 @@ impl Default for LearnConfig {
             walk: None,
             sideways: None,
             backward: None,
+            fast: None,
             heading_gain: None,
             sideways_accel: None,
             backward_accel: None,
@@ -157,9 +163,9 @@ impl Default for LearnConfig {
 /// One candidate measured.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Trial {
-    /// The term ("forward", "stepping", "stride", "backward", "backward_walk",
-    /// "backward_share", "sideways", "sideways_share", "lateral", "turn_yaw", "turn",
-    /// "turn_fast").
+    /// The term ("forward", "stepping", "stride", "fast_walk", "fast_share", "backward",
+    /// "backward_walk", "backward_share", "sideways", "sideways_share", "lateral", "turn_yaw",
+    /// "turn", "turn_fast").
     pub term: &'static str,
     /// The candidate scale.
     pub value: f64,
@@ -396,6 +402,7 @@ fn unit_settings(yaw_roll: [[f64; 2]; 2]) -> OmniSettings {
         heading_gain: None,
         combined: None,
         lateral_ankle: 1.0,
+        straight_speed: None,
     }
 }
 
@@ -550,6 +557,40 @@ fn backward_walk(measure: &mut Measure, unit: OmniSettings, name: &str) -> Resul
     Ok(t)
 }
 
+/// Walking forward faster by a learned fast walk: the straight walk's range doubled, the fast
+/// walk blended in above its half (so a command of 1 is the straight walk, 2 the fast walk),
+/// held whole and then half blended in (the blend the commands between play); both must stay
+/// up, the whole walk faster than the straight walk's `fwd`; an error otherwise.
+fn fast_walk(measure: &mut Measure, unit: OmniSettings, fwd: &Trial, name: &str) -> Result<Trial> {
+    let set = OmniSettings {
+        range: Range {
+            forward: 2.0,
+            ..unit.range
+        },
+        straight_speed: Some(1.0),
+        ..unit
+    };
+    let whole = measure("fast_walk", 1.0, set, Command::from_array([2.0, 0.0, 0.0]));
+    let (v, straight) = (whole.achieved[0], fwd.achieved[0]);
+    if whole.falls > 0 || v <= straight {
+        bail!(
+            "--fast {name}: it walked {v:+.3} m/s ({} trials fell); a fast walk must walk faster \
+             than the straight walk ({straight:.3} m/s) with no falls",
+            whole.falls
+        );
+    }
+    let half = measure("fast_share", 0.5, set, Command::from_array([1.5, 0.0, 0.0]));
+    if half.falls > 0 {
+        bail!(
+            "--fast {name}: half blended with the straight walk {} trials fell ({:+.3} m/s): \
+             the commands between the two walks' speeds would fall",
+            half.falls,
+            half.achieved[0]
+        );
+    }
+    Ok(whole)
+}
+
 /// The backward speeds (m/s, positive) a quarter, half and three quarters of a learned backward
 /// walk's share (blended in as [`backward_walk`] measures it); `None` when one of them falls.
 fn backward_speeds(measure: &mut Measure, unit: OmniSettings) -> Option<[f64; 3]> {
@@ -665,6 +706,8 @@ fn turn_stride_fast(measure: &mut Measure, unit: OmniSettings, yaw: &Trial, fwd:
 /// What the stages measured, from which the walk's settings follow.
 struct Terms {
     fwd: Trial,
+    /// A learned fast walk's measurement (term "fast_walk").
+    fast: Option<Trial>,
     zero: f64,
     forward_speeds: Option<[f64; 3]>,
     back: Option<Trial>,
@@ -690,8 +733,9 @@ impl Terms {
     fn settings(&self, yaw_roll: [[f64; 2]; 2]) -> OmniSettings {
         let yaw = self.turn.filter(|t| t.term == "turn_yaw");
         let turning = with_turning(unit_settings(yaw_roll), self.turn);
+        let straight = self.fwd.achieved[0];
         let range = Range {
-            forward: self.fwd.achieved[0],
+            forward: self.fast.map_or(straight, |t| t.achieved[0]),
             backward: self.back.map_or(0.0, |t| -t.achieved[0]),
             lateral: self.side.map_or(0.0, |t| t.achieved[1].abs()),
             turn: self.turn.map_or(0.0, |t| t.achieved[2].abs()),
@@ -707,6 +751,7 @@ impl Terms {
         });
         OmniSettings {
             range,
+            straight_speed: self.fast.map(|_| straight),
             stride_zero: self.zero,
             forward_speeds: self.forward_speeds,
             backward_speeds: self.backward_speeds,
@@ -735,7 +780,7 @@ impl Terms {
             // slowly: the T1's, stopping from 0.3 m/s in a second, fell in 4 of 5 trials, in
             // four seconds in none.
             accel: [
-                range.forward / 4.0,
+                straight / 4.0,
                 or_one(range.lateral * lateral_share),
                 or_one(range.turn * self.accel.2),
             ],
@@ -756,6 +801,7 @@ fn optional_flags(config: &LearnConfig) -> String {
     [
         ("sideways", config.sideways.clone()),
         ("backward", config.backward.clone()),
+        ("fast", config.fast.clone()),
         ("heading-gain", num(config.heading_gain)),
         ("sideways-accel", num(config.sideways_accel)),
         ("backward-accel", num(config.backward_accel)),
@@ -785,6 +831,7 @@ pub fn learn(
     let base = load_gait(&walk_name)?;
     let sideways = config.sideways.as_deref().map(load_gait).transpose()?;
     let backward = config.backward.as_deref().map(load_gait).transpose()?;
+    let fast = config.fast.as_deref().map(load_gait).transpose()?;
     let ev = Evaluator::new(
         robot.clone(),
         config.protocol.resolve_commanded("omni learn")?,
@@ -832,6 +879,7 @@ pub fn learn(
             settings,
             sideways: sideways.as_ref().map(|w| w.gait()),
             backward: backward.as_ref().map(|w| w.gait()),
+            fast: fast.as_ref().map(|w| w.gait()),
         };
         let steps = [Step::Drive {
             command: c,
@@ -880,6 +928,11 @@ pub fn learn(
         ..unit
     };
     let forward_speeds = forward_speeds(&mut measure, unit);
+    let fast_trial = config
+        .fast
+        .as_deref()
+        .map(|name| fast_walk(&mut measure, unit, &fwd, name))
+        .transpose()?;
     let back = match &config.backward {
         Some(name) => Some(backward_walk(&mut measure, unit, name)?),
         None => largest(
@@ -940,6 +993,7 @@ pub fn learn(
     });
     let terms = Terms {
         fwd,
+        fast: fast_trial,
         zero,
         forward_speeds,
         back,
@@ -964,6 +1018,7 @@ pub fn learn(
         omni: settings,
         sideways,
         backward,
+        fast,
         description: Some(format!(
             "omni walk of {} on {}: measured by tfswalk omni learn",
             walk_name,

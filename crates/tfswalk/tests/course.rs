@@ -74,7 +74,13 @@ fn the_nao_omni_walk_plays_the_mixed_course_and_tracks_its_commands() {
 
 #[test]
 fn every_shipped_course_parses_and_plays() {
-    for c in ["square.toml", "slalom.toml", "mixed.toml", "random.toml"] {
+    for c in [
+        "square.toml",
+        "slalom.toml",
+        "mixed.toml",
+        "random.toml",
+        "forward.toml",
+    ] {
         let v = json(&ok(&[
             "course",
             "--robot",
@@ -88,6 +94,63 @@ fn every_shipped_course_parses_and_plays() {
         assert_eq!(v["summary"]["trials"], 1, "{c}");
         assert!(v["trials"][0]["time"].as_f64().unwrap() > 0.5, "{c}: {v}");
     }
+}
+
+#[test]
+fn the_nao_walks_faster_than_its_straight_walk_by_its_fast_walk() {
+    // omni:nao's forward range is its fast walk's speed; the full forward command blends the
+    // fast walk in above the straight walk's own speed.
+    let file: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(root().join("robots/nao/omni.json")).unwrap(),
+    )
+    .unwrap();
+    let straight = file["omni"]["straight_speed"].as_f64().unwrap();
+    assert!(file["fast"].is_object());
+    let v = json(&ok(&[
+        "course",
+        "--robot",
+        "nao",
+        "--walk",
+        "omni:nao",
+        "--course",
+        &course("forward.toml"),
+        "--trials",
+        "2",
+        "--json",
+    ]));
+    assert_eq!(v["summary"]["completed"], 2, "{}", v["summary"]);
+    let forward = &v["summary"]["steps"][0];
+    assert!(
+        forward["achieved"][0].as_f64().unwrap() > straight + 0.03,
+        "{forward} (straight walk {straight})"
+    );
+    // A fast walk that is not faster than the straight walk (this one walks backwards) is
+    // refused with its measurement.
+    let dir = tmp("fast");
+    let out = dir.join("omni.json");
+    let backward = root().join("experiments/nao/backward-2026-12-18.json");
+    let o = tfswalk(&[
+        "omni",
+        "learn",
+        "--robot",
+        "nao",
+        "--fast",
+        backward.to_str().unwrap(),
+        "--trials",
+        "1",
+        "--seconds",
+        "3",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "{err}");
+    assert!(
+        err.contains("backward-2026-12-18.json: it walked -")
+            && err.contains("a fast walk must walk faster than the straight walk"),
+        "{err}"
+    );
+    assert!(!out.exists());
 }
 
 #[test]

@@ -164,6 +164,12 @@ pub struct LearnArgs {
     /// inside the omni file (docs/omni.md)
     #[arg(long, value_name = "WALK")]
     pub backward: Option<String>,
+    /// A learned walk that walks forward faster than the straight walk (a preset or gait file,
+    /// e.g. from `tfswalk optimize --init` the straight walk): forward commands above the
+    /// straight walk's speed blend to it, measured whole and half blended in; its speed is the
+    /// forward range and it ships inside the omni file (docs/omni.md)
+    #[arg(long, value_name = "WALK")]
+    pub fast: Option<String>,
     /// Heading hold while the walk is not told to turn: rad/s of turning against each rad of
     /// (filtered) heading error, at most a quarter of the turning range (0 to 20; default none).
     /// Measured with and written into the omni walk ("heading_gain"; docs/omni.md)
@@ -227,6 +233,7 @@ pub fn run_omni(c: OmniCmd) -> Result<()> {
         walk: a.walk.clone(),
         sideways: a.sideways.clone(),
         backward: a.backward.clone(),
+        fast: a.fast.clone(),
         heading_gain: a.heading_gain,
         sideways_accel: a.sideways_accel,
         backward_accel: a.backward_accel,
@@ -284,10 +291,16 @@ pub fn run_omni(c: OmniCmd) -> Result<()> {
         );
     }
     let r = file.omni.range;
+    let forward = match file.omni.straight_speed {
+        Some(v) => format!(
+            "{:.3} m/s (the fast walk; the straight walk {v:.3})",
+            r.forward
+        ),
+        None => format!("{:.3} m/s", r.forward),
+    };
     println!(
-        "wrote {}: forward {:.3} m/s, backward {:.3} m/s, sideways {:.3} m/s, turning {:.3} rad/s",
+        "wrote {}: forward {forward}, backward {:.3} m/s, sideways {:.3} m/s, turning {:.3} rad/s",
         a.out.display(),
-        r.forward,
         r.backward,
         r.lateral,
         r.turn
