@@ -85,6 +85,9 @@
 //! turning at speed a stride of its own) plays turning and sidestep at speed at most
 //! max(1 − u, [`TURN_AT_SPEED`]) of their ranges, u the forward command's share
 //! ([`OmniSettings::turn_limit`]): its in-place terms are measured stepping in place.
+//! A player told its plant's control period ([`Player::with_control_period`]) keeps a blended
+//! period that it holds off the beat of that period ([`off_beat`]): a pattern held for whole
+//! control cycles near a whole number of them a period is sampled well and badly by turns.
 
 use crate::model::Param;
 use crate::sidestep::Sidestep;
@@ -340,14 +343,49 @@ impl OmniSettings {
         let Some(most) = self.combined else {
             return c;
         };
-        let r = &self.range;
-        let per = |v: f64, range: f64| if range > 0.0 { v.abs() / range } else { 0.0 };
-        let vx_range = if c.vx < 0.0 { r.backward } else { r.forward };
-        let sum = per(c.vx, vx_range) + per(c.vy, r.lateral) + per(c.wz, r.turn);
+        let sum: f64 = self.shares(c).iter().sum();
         if sum <= most {
             return c;
         }
         Command::from_array(c.to_array().map(|v| v * most / sum))
+    }
+
+    /// The shares of its ranges of each component of `c`, |vx|/(forward or backward),
+    /// |vy|/lateral, |ωz|/turn (0 for a component whose range is 0).
+    pub fn shares(&self, c: Command) -> [f64; 3] {
+        let r = &self.range;
+        let per = |v: f64, range: f64| if range > 0.0 { v.abs() / range } else { 0.0 };
+        let vx_range = if c.vx < 0.0 { r.backward } else { r.forward };
+        [per(c.vx, vx_range), per(c.vy, r.lateral), per(c.wz, r.turn)]
+    }
+
+    /// The command played next, `next`, after `now` under the combined limit: where the sum of
+    /// `next`'s shares is over [`Self::combined`], the components that grow (in magnitude) grow
+    /// only by the share of it that the others leave, all alike, while those that shrink move as
+    /// they were to: a command changing from one component to another first lets go of the old
+    /// one, and the command played, not only the one asked for, stays within the limit
+    /// (`omni:nao` on `courses/random.toml` in process, 100 trials: 94 completed with it, 93
+    /// without, 2026-12-18).
+    pub fn combined_step(&self, now: Command, next: Command) -> Command {
+        let Some(most) = self.combined else {
+            return next;
+        };
+        let (a, b) = (now.to_array(), next.to_array());
+        let (sa, sb) = (self.shares(now), self.shares(next));
+        if sb.iter().sum::<f64>() <= most {
+            return next;
+        }
+        let grows = |i: usize| sb[i] > sa[i];
+        let kept: f64 = (0..3).map(|i| if grows(i) { sa[i] } else { sb[i] }).sum();
+        let growth: f64 = (0..3).filter(|&i| grows(i)).map(|i| sb[i] - sa[i]).sum();
+        let k = ((most - kept) / growth).clamp(0.0, 1.0);
+        Command::from_array(std::array::from_fn(|i| {
+            if grows(i) {
+                a[i] + k * (b[i] - a[i])
+            } else {
+                b[i]
+            }
+        }))
     }
 
     /// Checks that `c` is within the range; the message names the component and its range.
@@ -505,6 +543,37 @@ pub const TURN_AT_SPEED: f64 = 0.25;
 /// A walk with a sideways walk sidesteps only below this share of the way from stepping in place
 /// to its forward range (see [`OmniWalk::lateral_limit`]).
 pub const SIDEWAYS_BELOW: f64 = 0.5;
+
+/// A blended period is kept at least this many control cycles from a whole number of them
+/// ([`off_beat`]).
+pub const BEAT_MARGIN: f64 = 0.2;
+
+/// Period `p` (s) kept at least [`BEAT_MARGIN`] control cycles of `cycle` s from a whole number
+/// of them: a period of k + d cycles, |d| < the margin, becomes k ± the margin (the side of d),
+/// unless one of the walks blended (periods `own`, s; 0: none) has its own period within the
+/// margin of the same k (it was learned on that beat: the K1's backward walk, 10.05 cycles,
+/// blended at 10.2 cycles near its whole share, fell more on `courses/backward.toml`).
+/// A pattern held for whole control cycles samples each period at phases that drift by d cycles
+/// a period, so near a whole number its steps change slowly from well sampled to badly sampled
+/// and back, a beat of 1/|d| periods. The Nao's walks blended at such periods fell, in process
+/// without pushes at 20 ms: its backward walk at a tenth of its share (7.87 and 8.13 cycles) in
+/// 15 and 16 of 20 trials of 14 s, its fast walk at two thirds (6.06 cycles) in 20 of 20, where
+/// the commands beside them (7.72, 8.27, 6.0 cycles) and every one of them at a 10 ms control
+/// period fell in none (2026-12-18). The learned walks' own periods, played whole, are left as
+/// they were learned.
+pub fn off_beat(p: f64, cycle: f64, own: &[f64]) -> f64 {
+    let n = p / cycle;
+    let k = n.round();
+    let d = n - k;
+    let learned_on = |o: &f64| *o > 0.0 && (o / cycle - k).abs() < BEAT_MARGIN;
+    if d.abs() >= BEAT_MARGIN || own.iter().any(learned_on) {
+        p
+    } else if d >= 0.0 {
+        (k + BEAT_MARGIN) * cycle
+    } else {
+        (k - BEAT_MARGIN) * cycle
+    }
+}
 
 /// The largest share of the turning range that heading hold (`heading_gain`) uses.
 pub const HOLD_SHARE: f64 = 0.25;
@@ -712,6 +781,23 @@ impl OmniWalk {
         below(set.forward_fraction(vx.min(set.straight())).clamp(0.0, 1.0))
     }
 
+    /// The own periods (s) of the walks blended under scales `s`: the straight walk's, then each
+    /// learned walk's with a share (0 where it has none).
+    pub fn own_periods(&self, s: Scales) -> [f64; 4] {
+        let mut out = [self.gait.period(), 0.0, 0.0, 0.0];
+        for (k, (walk, u, _)) in self.learned(s).into_iter().enumerate() {
+            if let Some(w) = walk.filter(|_| u > 0.0) {
+                out[k + 1] = w.period();
+            }
+        }
+        out
+    }
+
+    /// Whether scales `s` blend two walks: a learned walk's share strictly between 0 and 1.
+    pub fn blending(&self, s: Scales) -> bool {
+        self.shares(s).iter().any(|u| *u > 0.0 && *u < 1.0)
+    }
+
     /// The period (s) the pattern plays at under scales `s`: the straight walk's, blended
     /// towards each learned walk's by its share.
     pub fn period(&self, s: Scales) -> f64 {
@@ -810,6 +896,11 @@ pub struct Player {
     heard_t: f64,
     hold_turn: f64,
     error: f64,
+    /// The plant's control period (s; None: not known), which a blended period keeps off the
+    /// beat of ([`off_beat`]).
+    cycle: Option<f64>,
+    /// Whether the active command stayed the same at the last step boundary.
+    settled: bool,
 }
 
 impl Player {
@@ -828,6 +919,32 @@ impl Player {
             heard_t: 0.0,
             hold_turn: 0.0,
             error: 0.0,
+            cycle: None,
+            settled: true,
+        }
+    }
+
+    /// This player for a plant that holds each target for `cycle` seconds (its control period;
+    /// the Nao's, the T1's and the K1's 20 ms): while two walks are blended, the period played is
+    /// kept off the beat of it ([`off_beat`]). A period that is not `cycle` or more is ignored.
+    pub fn with_control_period(mut self, cycle: f64) -> Player {
+        self.cycle = (cycle.is_finite() && cycle > 0.0).then_some(cycle);
+        self
+    }
+
+    /// The period played under the current scales: the walk's blended period
+    /// ([`OmniWalk::period`]), off the beat of the control period where the player knows it, two
+    /// walks are blended and the command played held at the last step boundary (a beat builds
+    /// up over periods; a command on its way passes through: the Nao stopping from walking
+    /// backwards fell in 5 of 200 trials of `courses/backward.toml` kept off it on the way, in
+    /// none so, and in 5 of 100 kept off it whenever the blend's period held).
+    pub fn played_period(&self) -> f64 {
+        let p = self.walk.period(self.scales);
+        match self.cycle {
+            Some(cycle) if self.settled && self.walk.blending(self.scales) => {
+                off_beat(p, cycle, &self.walk.own_periods(self.scales))
+            }
+            _ => p,
         }
     }
 
@@ -897,7 +1014,7 @@ impl Player {
         let dt = (t - self.last_t).max(0.0);
         self.last_t = t;
         let period = self.walk.gait.period();
-        let played = self.walk.period(self.scales);
+        let played = self.played_period();
         if played != period {
             self.offset += dt * (period / played - 1.0);
         }
@@ -906,7 +1023,7 @@ impl Player {
         let step = (clock / half).floor() as i64;
         while self.step < step {
             self.step += 1;
-            self.advance(self.walk.period(self.scales) / 2.0);
+            self.advance(self.played_period() / 2.0);
         }
         // Lower the amplitudes for the zero command, raise them for any other. While the stride
         // slows from walking (or the sidestep from stepping sideways) they stay at least at its
@@ -933,7 +1050,7 @@ impl Player {
 
     /// One step boundary: the active command moves towards the target, each component by at most
     /// its acceleration × `half` (s) (vx by `backward_accel` where the walk has one and either
-    /// command walks backwards).
+    /// command walks backwards), within the combined limit ([`OmniSettings::combined_step`]).
     fn advance(&mut self, half: f64) {
         let a = self.active.to_array();
         let g = self.walk.settings.combined_limit(self.target).to_array();
@@ -947,12 +1064,17 @@ impl Player {
             let most = accel * half;
             out[i] = a[i] + (g[i] - a[i]).clamp(-most, most);
         }
+        let mut out = set
+            .combined_step(self.active, Command::from_array(out))
+            .to_array();
         // The in-place terms' limits at the new forward speed (turn_limit, lateral_limit).
         let share = set.in_place_share(out[0]);
         let (side, turn) = (self.walk.lateral_limit(out[0]), set.range.turn * share);
         out[1] = out[1].clamp(-side, side);
         out[2] = out[2].clamp(-turn, turn);
-        self.active = Command::from_array(out);
+        let next = Command::from_array(out);
+        self.settled = next == self.active;
+        self.active = next;
         self.scales = self.walk.scales(self.active);
     }
 }
@@ -1395,6 +1517,125 @@ mod tests {
             played,
             w.targets(30.0 + p.offset, w.scales(p.active()), 1.0)
         );
+    }
+
+    #[test]
+    fn the_command_played_keeps_within_the_combined_limit_on_its_way() {
+        let mut w = walk();
+        w.settings.combined = Some(1.0);
+        let set = w.settings;
+        let turn = Command {
+            wz: set.range.turn,
+            ..Command::STOP
+        };
+        let side = Command {
+            vy: set.range.lateral,
+            ..Command::STOP
+        };
+        // The largest sum of shares played from a turn to a sidestep, and where it ends.
+        let most = |w: OmniWalk| {
+            let mut p = Player::new(w);
+            p.command(turn).unwrap();
+            let mut most: f64 = 0.0;
+            for k in 0..3000 {
+                if k == 1000 {
+                    assert_eq!(p.active(), turn);
+                    p.command(side).unwrap();
+                }
+                p.targets(k as f64 * 0.01);
+                if k >= 1000 {
+                    most = most.max(set.shares(p.active()).iter().sum());
+                }
+            }
+            (most, p.active())
+        };
+        let (limited, end) = most(w);
+        assert!(limited <= 1.0 + 1e-9, "{limited}");
+        assert_eq!(end, side);
+        // Without the limit the two overlap on the way.
+        let (free, _) = most(walk());
+        assert!(free > 1.05, "{free}");
+    }
+
+    #[test]
+    fn a_blended_period_is_kept_off_the_beat_of_the_control_period() {
+        let c = 0.02;
+        let cycles = |p: f64| p / c;
+        for (n, want) in [
+            (7.87, 7.8),
+            (8.13, 8.2),
+            (8.0, 8.2),
+            (6.64, 6.64),
+            (7.72, 7.72),
+        ] {
+            assert!(
+                (cycles(off_beat(n * c, c, &[0.1, 0.4])) - want).abs() < 1e-9,
+                "{n}"
+            );
+        }
+        // Near a walk's own period on a beat it was learned on, the blend's own.
+        assert_eq!(off_beat(10.1 * c, c, &[0.25, 10.05 * c]), 10.1 * c);
+        assert!((cycles(off_beat(9.1 * c, c, &[0.25, 10.05 * c])) - 9.2).abs() < 1e-9);
+        // A player that knows its control period plays a blend off the beat, the walks whole
+        // as they are.
+        let mut w = with_fast();
+        // The fast walk's period: 6.5 control cycles of 20 ms, far from the straight walk's.
+        let fast_t = 6.5 * c / 2.0;
+        let mut f = preset("paper:robonova-cm-pso").unwrap();
+        f.params.set(Param::T, fast_t);
+        w.fast = Some(f.gait());
+        let (t0, tf) = (w.gait.period(), f.gait().period());
+        // A player walking at vx for 40 s, told the control period or not.
+        let held = |vx: f64, cycle: Option<f64>| {
+            let mut p = Player::new(w);
+            if let Some(cycle) = cycle {
+                p = p.with_control_period(cycle);
+            }
+            p.command(Command {
+                vx,
+                vy: 0.0,
+                wz: 0.0,
+            })
+            .unwrap();
+            for k in 0..2000 {
+                p.targets(k as f64 * c);
+            }
+            p
+        };
+        for (vx, want) in [(0.3, t0), (0.4, tf)] {
+            assert_eq!(held(vx, Some(c)).played_period(), want, "{vx}");
+        }
+        // On the way from the straight walk's period to 6.5 cycles the blend's own period comes
+        // near whole numbers of cycles: each is played at least the margin away.
+        let mut near = 0;
+        for k in 1..100 {
+            let vx = 0.3 + 0.1 * k as f64 / 100.0;
+            let p = held(vx, Some(c));
+            let own = cycles(w.period(w.scales(p.active())));
+            let played = cycles(p.played_period());
+            // The straight walk's own period (about 18.85 cycles) is on the beat of 19: there the
+            // blend's own is played.
+            let learned_on = [t0, tf]
+                .iter()
+                .any(|o| (cycles(*o) - own.round()).abs() < BEAT_MARGIN);
+            if learned_on {
+                assert_eq!(played, own, "{vx}");
+                continue;
+            }
+            assert!(
+                (played - played.round()).abs() >= BEAT_MARGIN - 1e-9,
+                "{vx}: {played}"
+            );
+            assert!(
+                (played - own).abs() <= BEAT_MARGIN + 1e-9,
+                "{vx}: {own} {played}"
+            );
+            near += usize::from((own - own.round()).abs() < BEAT_MARGIN);
+            // Without the control period the blend's own.
+            let q = held(vx, None);
+            assert_eq!(q.played_period(), w.period(w.scales(q.active())));
+        }
+        assert!(near > 5, "{near}");
     }
 
     #[test]

@@ -153,7 +153,7 @@ impl<'r> Agent<'r> {
         gait.startup.move_s = gait.startup.move_s.min(SETTLE_S);
         Ok(Agent {
             session,
-            player: Player::new(OmniWalk { gait, ..*walk }),
+            player: Player::new(OmniWalk { gait, ..*walk }).with_control_period(CYCLE),
             rest: robot.rest_gait(),
             goto: GoTo::default(),
             steering: Steering::new(gait.period()),

@@ -422,7 +422,7 @@ pub fn run_course<P: Plant>(
         ]
     };
     let mut steering = Steering::new(gait.period());
-    let mut player = Player::new(OmniWalk { gait, ..*walk });
+    let mut player = Player::new(OmniWalk { gait, ..*walk }).with_control_period(period);
     let mut feedback = Feedback::commanded(&gait, period);
     let mut t = 0.0;
     // The planned pose (commands integrated), and the squared errors.
