@@ -343,7 +343,7 @@ impl OmniSettings {
         let Some(most) = self.combined else {
             return c;
         };
-        let sum: f64 = self.shares(c).iter().sum();
+        let sum: f64 = self.range_shares(c).iter().sum();
         if sum <= most {
             return c;
         }
@@ -352,7 +352,7 @@ impl OmniSettings {
 
     /// The shares of its ranges of each component of `c`, |vx|/(forward or backward),
     /// |vy|/lateral, |ωz|/turn (0 for a component whose range is 0).
-    pub fn shares(&self, c: Command) -> [f64; 3] {
+    pub fn range_shares(&self, c: Command) -> [f64; 3] {
         let r = &self.range;
         let per = |v: f64, range: f64| if range > 0.0 { v.abs() / range } else { 0.0 };
         let vx_range = if c.vx < 0.0 { r.backward } else { r.forward };
@@ -371,7 +371,7 @@ impl OmniSettings {
             return next;
         };
         let (a, b) = (now.to_array(), next.to_array());
-        let (sa, sb) = (self.shares(now), self.shares(next));
+        let (sa, sb) = (self.range_shares(now), self.range_shares(next));
         if sb.iter().sum::<f64>() <= most {
             return next;
         }
@@ -713,7 +713,8 @@ impl OmniWalk {
     /// clamp(−gain·error, ±[`crate::steer::MAX_STEER`]), as it was learned with
     /// ([`Gait::steer`]).
     pub fn targets_held(&self, t: f64, s: Scales, amp: f64, error: f64) -> JointTargets {
-        let [us, ub, uf] = self.shares(s);
+        let learned = self.learned(s);
+        let [us, ub, uf] = learned.map(|(_, u, _)| u);
         if us == 0.0 && ub == 0.0 && uf == 0.0 {
             let (mut cmd, yaw) = self.terms(t, [s[0], s[1], s[2]], amp);
             self.turn(t, yaw, &mut cmd);
@@ -734,7 +735,7 @@ impl OmniWalk {
         }
         // The fast walk turns by the straight walk's differential stride at speed.
         let (kw, _) = self.differential(s[0], s[2]);
-        for (k, (walk, u, mirror)) in self.learned(s).into_iter().enumerate() {
+        for (k, (walk, u, mirror)) in learned.into_iter().enumerate() {
             let Some(mut walk) = walk.filter(|_| u > 0.0) else {
                 continue;
             };
@@ -1544,7 +1545,7 @@ mod tests {
                 }
                 p.targets(k as f64 * 0.01);
                 if k >= 1000 {
-                    most = most.max(set.shares(p.active()).iter().sum());
+                    most = most.max(set.range_shares(p.active()).iter().sum());
                 }
             }
             (most, p.active())
