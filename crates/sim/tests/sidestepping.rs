@@ -1,10 +1,9 @@
 //! Sidestepping: the league robots' and the Nao's shipped commanded walks step sideways at
 //! their range, at least the 0.3 m/s of issue 22's goal, either way (in process, noise off).
-use gait::omni::{Command, OmniFile};
-use sim::course::{GoTo, Step, run_course};
-use sim::mujoco_rs::prelude::MjData;
-use sim::plant::MujocoPlant;
-use sim::{ExperimentConfig, NoiseConfig, Robot};
+use gait::omni::Command;
+
+mod common;
+use common::{drive, shipped_omni};
 
 /// The goal's sideways speed (m/s).
 const GOAL: f64 = 0.3;
@@ -12,42 +11,17 @@ const GOAL: f64 = 0.3;
 #[test]
 fn the_league_robots_and_the_nao_sidestep_at_their_range_either_way() {
     for name in ["t1", "k1", "nao"] {
-        let r = Robot::load(name).unwrap();
-        let path = format!(
-            "{}/../../robots/{name}/omni.json",
-            env!("CARGO_MANIFEST_DIR")
-        );
-        let file = OmniFile::from_json(&std::fs::read_to_string(path).unwrap()).unwrap();
-        let walk = file.omni_walk();
+        let (r, walk) = shipped_omni(name);
         let lateral = walk.settings.range.lateral;
         assert!(lateral >= GOAL, "{name}: sideways range {lateral} m/s");
-        let cfg = ExperimentConfig {
-            noise: NoiseConfig::none(),
-            ..ExperimentConfig::default()
-        };
         for side in [1.0, -1.0] {
             // Eight seconds: the command reaches the range in four at its acceleration limit.
-            let steps = [Step::Drive {
-                command: Command {
-                    vx: 0.0,
-                    vy: side * lateral,
-                    wz: 0.0,
-                },
-                seconds: 8.0,
-            }];
-            let mut data = MjData::new(&r.model);
-            let mut plant = MujocoPlant::new(&r, &mut data, &cfg, None);
-            let mut rng = sim::noise::stream(1, 0, 0);
-            let Ok(res) = run_course(
-                &mut plant,
-                &r,
-                &walk,
-                &steps,
-                &cfg,
-                &GoTo::default(),
-                &mut rng,
-                None,
-            );
+            let command = Command {
+                vx: 0.0,
+                vy: side * lateral,
+                wz: 0.0,
+            };
+            let res = drive(&r, &walk, command, 8.0);
             assert!(res.completed, "{name} sidestepping {side}: fell");
             let got = res.steps[0].achieved.expect("a second half")[1];
             // Within 20 %: the range was measured with noise (and the league robots' over both

@@ -2,11 +2,12 @@
 //! hip yaw turns, and the league robots' and the Nao's commanded walks turn in place at their
 //! range either way (in process, noise off).
 use gait::GaitJoint;
-use gait::omni::{Command, OmniFile};
-use sim::course::{GoTo, Step, run_course};
+use gait::omni::Command;
+use sim::Robot;
 use sim::mujoco_rs::prelude::MjData;
-use sim::plant::MujocoPlant;
-use sim::{ExperimentConfig, NoiseConfig, Robot};
+
+mod common;
+use common::{drive, shipped_omni};
 
 /// The left sole's sideways position (m) and roll (rad) in the torso frame in pose `q`.
 fn left_sole(
@@ -81,40 +82,15 @@ fn the_rolls_keep_the_sole_in_place_and_level_as_the_hip_yaw_turns() {
 fn the_league_robots_and_the_nao_turn_in_place_at_their_range_either_way() {
     // The Nao by its hip yaw-pitch joints, mapped as hip yaws (robots/nao/nao.toml).
     for name in ["t1", "k1", "nao"] {
-        let r = Robot::load(name).unwrap();
-        let path = format!(
-            "{}/../../robots/{name}/omni.json",
-            env!("CARGO_MANIFEST_DIR")
-        );
-        let file = OmniFile::from_json(&std::fs::read_to_string(path).unwrap()).unwrap();
-        let walk = file.omni_walk();
+        let (r, walk) = shipped_omni(name);
         assert!(walk.settings.turn_yaw != 0.0, "{name} turns by hip yaw");
-        let cfg = ExperimentConfig {
-            noise: NoiseConfig::none(),
-            ..ExperimentConfig::default()
-        };
         for wz in [1.0, -1.0] {
-            let steps = [Step::Drive {
-                command: Command {
-                    vx: 0.0,
-                    vy: 0.0,
-                    wz,
-                },
-                seconds: 6.0,
-            }];
-            let mut data = MjData::new(&r.model);
-            let mut plant = MujocoPlant::new(&r, &mut data, &cfg, None);
-            let mut rng = sim::noise::stream(1, 0, 0);
-            let Ok(res) = run_course(
-                &mut plant,
-                &r,
-                &walk,
-                &steps,
-                &cfg,
-                &GoTo::default(),
-                &mut rng,
-                None,
-            );
+            let command = Command {
+                vx: 0.0,
+                vy: 0.0,
+                wz,
+            };
+            let res = drive(&r, &walk, command, 6.0);
             assert!(res.completed, "{name} turning {wz}: fell");
             let got = res.steps[0].achieved.expect("a second half")[2];
             // Within 20 %: the range was measured over both of the server's loops (with and
