@@ -13,12 +13,13 @@
 //! * **A walk that sidesteps** (its sidestep covers the position tolerance in [`SIDESTEP_S`]):
 //!   beyond `face_beyond` it turns to face the target, and everywhere it walks straight at it,
 //!   forward and sideways in one proportion, turning to the waypoint's heading near it.
-//! * **A walk that barely sidesteps** (the T1, the K1) faces the target until it is there: no
-//!   sidestep, forward only while it faces the target within `walk_within` (slower the farther
-//!   off), and turns hard only when slow (all of its turning range below `turn_below` of its
-//!   forward range, `turn_at_speed` of it at speed): the T1 turning at its full rate while still
-//!   walking 0.5 m/s fell. With one factor for both speeds it crawled (a few cm off its line
-//!   the sidestep's limit scaled its forward speed down to centimetres a second).
+//! * **A walk that barely sidesteps** (the T1 and the K1 before their learned sideways walks)
+//!   faces the target until it is there: no sidestep, forward only while it faces the target
+//!   within `walk_within` (slower the farther off), and turns hard only when slow (all of its
+//!   turning range below `turn_below` of its forward range, `turn_at_speed` of it at speed):
+//!   the T1 turning at its full rate while still walking 0.5 m/s fell. With one factor for
+//!   both speeds it crawled (a few cm off its line the sidestep's limit scaled its forward
+//!   speed down to centimetres a second).
 //! * **Arriving**: within `tolerance` of the position the robot stops and turns to the heading,
 //!   and the position counts as reached while it stays within twice the tolerance (turning in
 //!   place moves a robot a little; without this the T1 circled its waypoints) — three times for
