@@ -1,9 +1,10 @@
 //! Sidestepping: the league robots' and the Nao's shipped commanded walks step sideways at
 //! their range, at least the 0.3 m/s of issue 22's goal, either way (in process, noise off).
 use gait::omni::Command;
+use sim::course::Step;
 
 mod common;
-use common::{drive, shipped_omni};
+use common::{play, shipped_omni};
 
 /// The goal's sideways speed (m/s).
 const GOAL: f64 = 0.3;
@@ -21,7 +22,14 @@ fn the_league_robots_and_the_nao_sidestep_at_their_range_either_way() {
                 vy: side * lateral,
                 wz: 0.0,
             };
-            let res = drive(&r, &walk, command, 8.0);
+            let res = play(
+                &r,
+                &walk,
+                &[Step::Drive {
+                    command,
+                    seconds: 8.0,
+                }],
+            );
             assert!(res.completed, "{name} sidestepping {side}: fell");
             let got = res.steps[0].achieved.expect("a second half")[1];
             // Within 20 %: the range was measured with noise (and the league robots' over both

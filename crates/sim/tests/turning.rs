@@ -4,10 +4,11 @@
 use gait::GaitJoint;
 use gait::omni::Command;
 use sim::Robot;
+use sim::course::Step;
 use sim::mujoco_rs::prelude::MjData;
 
 mod common;
-use common::{drive, shipped_omni};
+use common::{play, shipped_omni};
 
 /// The left sole's sideways position (m) and roll (rad) in the torso frame in pose `q`.
 fn left_sole(
@@ -90,7 +91,14 @@ fn the_league_robots_and_the_nao_turn_in_place_at_their_range_either_way() {
                 vy: 0.0,
                 wz,
             };
-            let res = drive(&r, &walk, command, 6.0);
+            let res = play(
+                &r,
+                &walk,
+                &[Step::Drive {
+                    command,
+                    seconds: 6.0,
+                }],
+            );
             assert!(res.completed, "{name} turning {wz}: fell");
             let got = res.steps[0].achieved.expect("a second half")[2];
             // Within 20 %: the range was measured over both of the server's loops (with and

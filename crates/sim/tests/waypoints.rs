@@ -1,11 +1,11 @@
 //! The go-to-target controller on real walks: the league robots' commanded walks, which turn
-//! well and barely sidestep, walk the shipped square course by its waypoints in process (noise
-//! off), each corner reached within the tolerance and its heading turned to.
-use gait::omni::OmniFile;
-use sim::course::{Course, GoTo, run_course};
-use sim::mujoco_rs::prelude::MjData;
-use sim::plant::MujocoPlant;
-use sim::{ExperimentConfig, NoiseConfig, Robot};
+//! well (and since their learned sideways walks sidestep too), walk the shipped square course by
+//! its waypoints in process (noise off), each corner reached within the tolerance and its
+//! heading turned to.
+use sim::course::{Course, GoTo};
+
+mod common;
+use common::{play, shipped_omni};
 
 fn root() -> std::path::PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
@@ -16,19 +16,10 @@ fn the_league_robots_walk_the_square_by_its_waypoints() {
     let path = root().join("courses/square.toml");
     let course = Course::load(&path).unwrap();
     for name in ["t1", "k1"] {
-        let r = Robot::load(name).unwrap();
-        let text = std::fs::read_to_string(root().join(format!("robots/{name}/omni.json")));
-        let walk = OmniFile::from_json(&text.unwrap()).unwrap().omni_walk();
+        let (r, walk) = shipped_omni(name);
         let steps = course.steps_for(&walk.settings, "square.toml").unwrap();
-        let cfg = ExperimentConfig {
-            noise: NoiseConfig::none(),
-            ..ExperimentConfig::default()
-        };
         let goto = GoTo::default();
-        let mut data = MjData::new(&r.model);
-        let mut plant = MujocoPlant::new(&r, &mut data, &cfg, None);
-        let mut rng = sim::noise::stream(1, 0, 0);
-        let Ok(res) = run_course(&mut plant, &r, &walk, &steps, &cfg, &goto, &mut rng, None);
+        let res = play(&r, &walk, &steps);
         assert!(!res.fell, "{name} fell at {:.1} s", res.time);
         assert!(res.completed, "{name}: {:?}", res.steps);
         assert_eq!(res.steps.len(), 4);

@@ -1,5 +1,5 @@
 //! Shared by the tests that play a shipped commanded walk in process.
-use gait::omni::{Command, OmniFile, OmniWalk};
+use gait::omni::{OmniFile, OmniWalk};
 use sim::course::{CourseResult, GoTo, Step, run_course};
 use sim::mujoco_rs::prelude::MjData;
 use sim::plant::MujocoPlant;
@@ -16,13 +16,13 @@ pub fn shipped_omni(name: &str) -> (Robot, OmniWalk) {
     (r, file.omni_walk())
 }
 
-/// Plays `command` for `seconds` with `walk` on `r` in process, noise off, trial 0 of seed 1.
-pub fn drive(r: &Robot, walk: &OmniWalk, command: Command, seconds: f64) -> CourseResult {
+/// Plays the course `steps` with `walk` on `r` in process, noise off, trial 0 of seed 1, with
+/// the default go-to controller.
+pub fn play(r: &Robot, walk: &OmniWalk, steps: &[Step]) -> CourseResult {
     let cfg = ExperimentConfig {
         noise: NoiseConfig::none(),
         ..ExperimentConfig::default()
     };
-    let steps = [Step::Drive { command, seconds }];
     let mut data = MjData::new(&r.model);
     let mut plant = MujocoPlant::new(r, &mut data, &cfg, None);
     let mut rng = sim::noise::stream(1, 0, 0);
@@ -30,7 +30,7 @@ pub fn drive(r: &Robot, walk: &OmniWalk, command: Command, seconds: f64) -> Cour
         &mut plant,
         r,
         walk,
-        &steps,
+        steps,
         &cfg,
         &GoTo::default(),
         &mut rng,
